@@ -1,0 +1,113 @@
+"""The coupled-dynamics simulator: fixed-step RK4 on the taut-cable model."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .kernel import advance, derivative, state_width
+from .params import PhysicsParams
+from .state import SystemState
+
+
+class SlackCableError(RuntimeError):
+    """The taut-cable model no longer holds: a cable would have to push.
+
+    Raised before the step in which cable ``cable`` (0-based) would carry the
+    negative tension ``tension`` (N) at simulated time ``time`` (s). The state is
+    left as it was at that time, so a hybrid slack model can take over from it.
+    """
+
+    def __init__(self, cable: int, time: float, tension: float) -> None:
+        super().__init__(f"cable {cable}: tension {tension:.3f} N < 0 at t = {time:.3f} s "
+                         "(the taut-cable model no longer holds)")
+        self.cable = cable
+        self.time = time
+        self.tension = tension
+
+
+class NonFiniteStateError(FloatingPointError):
+    """The integration produced a NaN or infinity (the state is not advanced)."""
+
+
+class CoupledSimulator:
+    """n quadrotors and one point-mass load on taut cables, stepped at ``params.dt``.
+
+    Inputs are per-motor thrust commands (N, PX4 quad-X order), held over each
+    step and passed through each rotor's first-order lag and thrust limits. Time
+    is an integer step count times dt, so runs are bit-for-bit deterministic.
+    """
+
+    def __init__(self, params: PhysicsParams, state: SystemState) -> None:
+        state.validate(params.n)
+        self.params = params
+        self._scal, self._qp = params.packed()
+        self._s = state.to_vector()
+        self._tensions = np.empty(params.n)
+        self._steps = 0
+        self.noise = np.random.default_rng(params.seed)  # for sensors that publish this state
+        self._refresh_tensions(np.zeros((params.n, 4)))
+
+    @property
+    def n(self) -> int:
+        return self.params.n
+
+    @property
+    def time(self) -> float:
+        return self._steps * self.params.dt
+
+    @property
+    def state(self) -> SystemState:
+        return SystemState.from_vector(self._s, self.n)
+
+    @property
+    def state_vector(self) -> np.ndarray:
+        """Read-only view of the flat state (layout in ``kernel``)."""
+        view = self._s.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def tensions(self) -> np.ndarray:
+        """Cable tensions (N) at the start of the last step taken."""
+        return self._tensions.copy()
+
+    def set_state(self, state: SystemState) -> None:
+        state.validate(self.n)
+        self._s = state.to_vector()
+
+    def step(self, motor_commands: np.ndarray, steps: int = 1) -> None:
+        """Advance ``steps`` steps of dt with the motor thrust commands held."""
+        cmd = np.ascontiguousarray(motor_commands, dtype=float)
+        if cmd.shape != (self.n, 4):
+            raise ValueError(f"motor_commands: expected shape ({self.n}, 4), got {cmd.shape}")
+        if not np.all(np.isfinite(cmd)):
+            raise ValueError("motor_commands: must be finite")
+        before = self._s.copy()
+        taken, slack = advance(self._s, cmd, self._scal, self._qp, self.params.dt, steps,
+                               self._tensions)
+        if not np.all(np.isfinite(self._s)):
+            self._s = before
+            raise NonFiniteStateError(f"state became non-finite within {steps} steps after "
+                                      f"t = {self.time:.3f} s")
+        self._steps += taken
+        if slack >= 0:
+            raise SlackCableError(int(slack), self.time, float(self._tensions[slack]))
+
+    def _refresh_tensions(self, motor_commands: np.ndarray) -> None:
+        out = np.empty(state_width(self.n))
+        derivative(self._s, motor_commands, self._scal, self._qp, out, self._tensions)
+
+    def energy(self) -> float:
+        """Kinetic + potential energy of all bodies (J), potential from NED altitude."""
+        st = self.state
+        g = self.params.gravity
+        L = self.params.cable_lengths
+        x_q = st.quad_positions(L)
+        v_q = st.quad_velocities(L)
+        kin = 0.5 * self.params.load_mass * st.v_l @ st.v_l
+        pot = -self.params.load_mass * g * st.x_l[2]
+        for i, quad in enumerate(self.params.quads):
+            kin += 0.5 * quad.mass * v_q[i] @ v_q[i]
+            kin += 0.5 * st.omega[i] @ quad.inertia @ st.omega[i]
+            pot -= quad.mass * g * x_q[i, 2]
+        return float(kin + pot)

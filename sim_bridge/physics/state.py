@@ -1,0 +1,132 @@
+"""State of the coupled plant and the static equilibria it can start from."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kernel import LOAD_WIDTH, OFF_DQ, OFF_F, OFF_OMEGA, OFF_Q, OFF_QUAT, QUAD_WIDTH, state_width
+from .params import PhysicsParams
+from .rotations import quat_from_matrix, rotation_with_z_axis
+
+
+@dataclass
+class SystemState:
+    """Full plant state in NED; quaternions are (w, x, y, z) body FRD -> NED.
+
+    ``q[i]`` is the unit cable direction from quad i to the load, ``dq[i]`` its
+    rate (tangent to S^2), ``omega[i]`` the body rates, ``motor_thrust[i]`` the
+    four rotor thrusts (N) in PX4 quad-X order.
+    """
+
+    x_l: np.ndarray
+    v_l: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    quat: np.ndarray
+    omega: np.ndarray
+    motor_thrust: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.q.shape[0]
+
+    def validate(self, n: int | None = None) -> None:
+        """Raise ValueError naming the first malformed or non-finite field."""
+        n = self.n if n is None else n
+        shapes = {"x_l": (3,), "v_l": (3,), "q": (n, 3), "dq": (n, 3), "quat": (n, 4),
+                  "omega": (n, 3), "motor_thrust": (n, 4)}
+        for name, shape in shapes.items():
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != shape:
+                raise ValueError(f"state.{name}: expected shape {shape}, got {value.shape}")
+            if not np.all(np.isfinite(value)):
+                raise ValueError(f"state.{name}: must be finite")
+        if np.any(np.abs(np.linalg.norm(self.q, axis=1) - 1.0) > 1e-6):
+            raise ValueError("state.q: cable directions must be unit vectors")
+        if np.any(np.abs(np.linalg.norm(self.quat, axis=1) - 1.0) > 1e-6):
+            raise ValueError("state.quat: quaternions must have unit norm")
+
+    def to_vector(self) -> np.ndarray:
+        s = np.empty(state_width(self.n))
+        s[0:3] = self.x_l
+        s[3:6] = self.v_l
+        for i in range(self.n):
+            b = LOAD_WIDTH + QUAD_WIDTH * i
+            s[b + OFF_Q : b + OFF_Q + 3] = self.q[i]
+            s[b + OFF_DQ : b + OFF_DQ + 3] = self.dq[i]
+            s[b + OFF_QUAT : b + OFF_QUAT + 4] = self.quat[i]
+            s[b + OFF_OMEGA : b + OFF_OMEGA + 3] = self.omega[i]
+            s[b + OFF_F : b + OFF_F + 4] = self.motor_thrust[i]
+        return s
+
+    @classmethod
+    def from_vector(cls, s: np.ndarray, n: int) -> SystemState:
+        blocks = s[LOAD_WIDTH:].reshape(n, QUAD_WIDTH)
+        return cls(
+            x_l=s[0:3].copy(),
+            v_l=s[3:6].copy(),
+            q=blocks[:, OFF_Q : OFF_Q + 3].copy(),
+            dq=blocks[:, OFF_DQ : OFF_DQ + 3].copy(),
+            quat=blocks[:, OFF_QUAT : OFF_QUAT + 4].copy(),
+            omega=blocks[:, OFF_OMEGA : OFF_OMEGA + 3].copy(),
+            motor_thrust=blocks[:, OFF_F : OFF_F + 4].copy(),
+        )
+
+    def quad_positions(self, cable_lengths: np.ndarray) -> np.ndarray:
+        """x_Qi = x_l - l_i q_i, eq. (1)."""
+        return self.x_l[None, :] - cable_lengths[:, None] * self.q
+
+    def quad_velocities(self, cable_lengths: np.ndarray) -> np.ndarray:
+        return self.v_l[None, :] - cable_lengths[:, None] * self.dq
+
+
+def equilibrium_tensions(q: np.ndarray, load_weight: float) -> np.ndarray:
+    """Cable tensions holding the load at rest: ``sum_i T_i q_i = m_l g e3``.
+
+    Minimum-norm solution; raises ValueError when the cables cannot hold the load
+    with positive tensions (for example one cable that is not vertical).
+    """
+    target = np.array([0.0, 0.0, load_weight])
+    T, *_ = np.linalg.lstsq(q.T, target, rcond=None)
+    if np.linalg.norm(q.T @ T - target) > 1e-9 * max(load_weight, 1.0) or np.any(T <= 0.0):
+        raise ValueError("q: these cable directions cannot hold the load at rest with taut cables")
+    return T
+
+
+def hover_state(
+    params: PhysicsParams,
+    x_l: np.ndarray,
+    q: np.ndarray,
+    yaw: np.ndarray | None = None,
+) -> SystemState:
+    """Static equilibrium with the load at ``x_l`` and cables along ``q``.
+
+    Each quad's thrust balances its weight plus its cable's pull:
+    ``T_Qi r_i = m_i g e3 + T_i q_i`` from (2) at rest; the rotors share it equally.
+    """
+    n = params.n
+    q = np.asarray(q, dtype=float).reshape(n, 3)
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    yaw = np.zeros(n) if yaw is None else np.asarray(yaw, dtype=float).reshape(n)
+    g = params.gravity
+    T = equilibrium_tensions(q, params.load_mass * g)
+    quat = np.empty((n, 4))
+    motors = np.empty((n, 4))
+    for i, quad in enumerate(params.quads):
+        thrust_vec = quad.mass * g * np.array([0.0, 0.0, 1.0]) + T[i] * q[i]
+        r = thrust_vec / np.linalg.norm(thrust_vec)
+        quat[i] = quat_from_matrix(rotation_with_z_axis(r, yaw[i]))
+        motors[i] = np.linalg.norm(thrust_vec) / 4.0
+    state = SystemState(
+        x_l=np.asarray(x_l, dtype=float).copy(),
+        v_l=np.zeros(3),
+        q=q,
+        dq=np.zeros((n, 3)),
+        quat=quat,
+        omega=np.zeros((n, 3)),
+        motor_thrust=motors,
+    )
+    state.validate(n)
+    return state
