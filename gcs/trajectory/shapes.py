@@ -1,0 +1,130 @@
+"""Analytic references of section 4 (hover, circle, helix, figure-eight).
+
+Each ``jet(t)`` returns x_ld and its derivatives 1..5 (Assumption 3), exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .base import JET_ORDER, _finite, _vec3
+
+
+def _sin_jet(amplitude: float, w: float, phase: float, t: float) -> np.ndarray:
+    """d^k/dt^k of amplitude * sin(w t + phase), k = 0..5."""
+    th = w * t + phase
+    return np.array([amplitude * w**k * math.sin(th + k * math.pi / 2)
+                     for k in range(JET_ORDER + 1)])
+
+
+def _positive(name: str, value: float) -> float:
+    v = _finite(name, value)
+    if v <= 0.0:
+        raise ValueError(f"{name}: must be > 0, got {value!r}")
+    return v
+
+
+def _duration(value: float) -> float:
+    v = float(value)
+    if math.isnan(v) or v <= 0.0:
+        raise ValueError(f"duration: must be > 0 (inf allowed), got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class Hover:
+    """Constant position (m, NED)."""
+
+    position: np.ndarray
+    duration: float = math.inf
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", _vec3("position", self.position))
+        object.__setattr__(self, "duration", _duration(self.duration))
+
+    def jet(self, t: float) -> np.ndarray:
+        j = np.zeros((JET_ORDER + 1, 3))
+        j[0] = self.position
+        return j
+
+
+@dataclass(frozen=True)
+class Circle:
+    """The paper's circle: center + [A sin(w t), A cos(w t), 0] (A m, w rad/s)."""
+
+    radius: float
+    angular_rate: float
+    center: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    duration: float = math.inf
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "radius", _positive("radius", self.radius))
+        object.__setattr__(self, "angular_rate", _finite("angular_rate", self.angular_rate))
+        object.__setattr__(self, "center", _vec3("center", self.center))
+        object.__setattr__(self, "duration", _duration(self.duration))
+
+    def jet(self, t: float) -> np.ndarray:
+        j = np.zeros((JET_ORDER + 1, 3))
+        j[:, 0] = _sin_jet(self.radius, self.angular_rate, 0.0, t)
+        j[:, 1] = _sin_jet(self.radius, self.angular_rate, math.pi / 2, t)
+        j[0] += self.center
+        return j
+
+
+@dataclass(frozen=True)
+class Helix:
+    """Circle with sinusoidal altitude (Fig. 5): the circle plus
+    z = altitude_amplitude * sin(altitude_rate t) (m, rad/s; NED, so + is down)."""
+
+    radius: float
+    angular_rate: float
+    altitude_amplitude: float
+    altitude_rate: float
+    center: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    duration: float = math.inf
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "radius", _positive("radius", self.radius))
+        object.__setattr__(self, "angular_rate", _finite("angular_rate", self.angular_rate))
+        object.__setattr__(self, "altitude_amplitude",
+                           _finite("altitude_amplitude", self.altitude_amplitude))
+        object.__setattr__(self, "altitude_rate", _finite("altitude_rate", self.altitude_rate))
+        object.__setattr__(self, "center", _vec3("center", self.center))
+        object.__setattr__(self, "duration", _duration(self.duration))
+
+    def jet(self, t: float) -> np.ndarray:
+        j = np.zeros((JET_ORDER + 1, 3))
+        j[:, 0] = _sin_jet(self.radius, self.angular_rate, 0.0, t)
+        j[:, 1] = _sin_jet(self.radius, self.angular_rate, math.pi / 2, t)
+        j[:, 2] = _sin_jet(self.altitude_amplitude, self.altitude_rate, 0.0, t)
+        j[0] += self.center
+        return j
+
+
+@dataclass(frozen=True)
+class FigureEight:
+    """Lemniscate of Gerono in the horizontal plane:
+    center + [A sin(w t), (B / 2) sin(2 w t), 0] (A, B m; w rad/s)."""
+
+    length: float
+    width: float
+    angular_rate: float
+    center: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    duration: float = math.inf
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "length", _positive("length", self.length))
+        object.__setattr__(self, "width", _positive("width", self.width))
+        object.__setattr__(self, "angular_rate", _finite("angular_rate", self.angular_rate))
+        object.__setattr__(self, "center", _vec3("center", self.center))
+        object.__setattr__(self, "duration", _duration(self.duration))
+
+    def jet(self, t: float) -> np.ndarray:
+        j = np.zeros((JET_ORDER + 1, 3))
+        j[:, 0] = _sin_jet(self.length, self.angular_rate, 0.0, t)
+        j[:, 1] = _sin_jet(self.width / 2, 2 * self.angular_rate, 0.0, t)
+        j[0] += self.center
+        return j
