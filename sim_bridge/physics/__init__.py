@@ -9,18 +9,20 @@ See ``docs/architecture.md``. Public surface:
 
 from .params import STANDARD_GRAVITY, PhysicsParams, QuadrotorParams, quad_x_allocation
 from .simulator import CoupledSimulator, NonFiniteStateError, SlackCableError
-from .state import SystemState, equilibrium_tensions, hover_state
+from .state import FreeState, SystemState, equilibrium_tensions, ground_state, hover_state
 from .translational import translational_accelerations
 
 __all__ = [
     "STANDARD_GRAVITY",
     "CoupledSimulator",
+    "FreeState",
     "NonFiniteStateError",
     "PhysicsParams",
     "QuadrotorParams",
     "SlackCableError",
     "SystemState",
     "equilibrium_tensions",
+    "ground_state",
     "hover_state",
     "quad_x_allocation",
     "translational_accelerations",

@@ -119,6 +119,79 @@ def body_z_axis(quat):
 
 
 @njit(cache=True)
+def rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out):
+    """Rotational and motor part of quad i's derivative (its block starts at ``b``).
+
+    Writes quat', omega' and f' into ``out``; returns (body z axis r_i in NED,
+    collective thrust T_Qi) from the actual rotor thrusts, ``[T, tau] = B f``.
+    """
+    wrench = np.zeros(4)
+    for r in range(4):
+        for c in range(4):
+            wrench[r] += qp[i, _A0 + 4 * r + c] * s[b + OFF_F + c]
+    quat = s[b + OFF_QUAT : b + OFF_QUAT + 4]
+    rz = body_z_axis(quat)
+    # Attitude: quat' = 1/2 quat (x) (0, omega); J omega' = tau - omega x J omega.
+    w0, w1, w2 = s[b + OFF_OMEGA], s[b + OFF_OMEGA + 1], s[b + OFF_OMEGA + 2]
+    qw, qx, qy, qz = quat[0], quat[1], quat[2], quat[3]
+    out[b + OFF_QUAT + 0] = 0.5 * (-qx * w0 - qy * w1 - qz * w2)
+    out[b + OFF_QUAT + 1] = 0.5 * (qw * w0 + qy * w2 - qz * w1)
+    out[b + OFF_QUAT + 2] = 0.5 * (qw * w1 + qz * w0 - qx * w2)
+    out[b + OFF_QUAT + 3] = 0.5 * (qw * w2 + qx * w1 - qy * w0)
+    Jw = np.zeros(3)
+    for r in range(3):
+        Jw[r] = qp[i, _J0 + 3 * r] * w0 + qp[i, _J0 + 3 * r + 1] * w1 + qp[i, _J0 + 3 * r + 2] * w2
+    net = np.empty(3)
+    net[0] = wrench[1] - (w1 * Jw[2] - w2 * Jw[1])
+    net[1] = wrench[2] - (w2 * Jw[0] - w0 * Jw[2])
+    net[2] = wrench[3] - (w0 * Jw[1] - w1 * Jw[0])
+    for r in range(3):
+        out[b + OFF_OMEGA + r] = (
+            qp[i, _JINV0 + 3 * r] * net[0]
+            + qp[i, _JINV0 + 3 * r + 1] * net[1]
+            + qp[i, _JINV0 + 3 * r + 2] * net[2]
+        )
+    # Motors: first-order lag towards the command clipped to the rotor's range.
+    for k in range(4):
+        cmd = min(max(motor_cmd[i, k], qp[i, _FMIN0 + k]), qp[i, _FMAX0 + k])
+        out[b + OFF_F + k] = (cmd - s[b + OFF_F + k]) / qp[i, Q_MOTOR_TAU]
+    return rz, wrench[0]
+
+
+@njit(cache=True)
+def derivative_free(s, motor_cmd, scal, qp, out, tensions):
+    """ds/dt with no load: each quad a free rigid body; the translational block of
+    quad i holds its position and velocity instead of q_i, dq_i."""
+    n = qp.shape[0]
+    g = scal[S_GRAVITY]
+    for a in range(6):
+        out[a] = 0.0
+    for i in range(n):
+        b = LOAD_WIDTH + QUAD_WIDTH * i
+        tensions[i] = 0.0
+        rz, thrust = rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out)
+        for a in range(3):
+            drag = -qp[i, Q_DRAG] * (s[b + OFF_DQ + a] - scal[_W0 + a])
+            out[b + OFF_Q + a] = s[b + OFF_DQ + a]
+            out[b + OFF_DQ + a] = (-thrust * rz[a] + drag) / qp[i, Q_MASS]
+        out[b + OFF_DQ + 2] += g
+
+
+@njit(cache=True)
+def ground_contact(s, n):
+    """Flat rigid ground at z = 0 (NED) for load-free bodies: no sinking, and a body
+    pressed onto the ground stays at rest (no bounce, full friction)."""
+    for i in range(n):
+        b = LOAD_WIDTH + QUAD_WIDTH * i
+        if s[b + OFF_Q + 2] >= 0.0:
+            s[b + OFF_Q + 2] = 0.0
+            if s[b + OFF_DQ + 2] >= 0.0:
+                for a in range(3):
+                    s[b + OFF_DQ + a] = 0.0
+                    s[b + OFF_OMEGA + a] = 0.0
+
+
+@njit(cache=True)
 def derivative(s, motor_cmd, scal, qp, out, tensions):
     """ds/dt for the flat state ``s`` with motor thrust commands held (N per motor).
 
@@ -144,41 +217,11 @@ def derivative(s, motor_cmd, scal, qp, out, tensions):
         for a in range(3):
             q[i, a] = s[b + OFF_Q + a]
             dq[i, a] = s[b + OFF_DQ + a]
-        # Actual rotor thrusts give collective thrust and torques: [T, tau] = B f.
-        wrench = np.zeros(4)
-        for r in range(4):
-            for c in range(4):
-                wrench[r] += qp[i, _A0 + 4 * r + c] * s[b + OFF_F + c]
-        quat = s[b + OFF_QUAT : b + OFF_QUAT + 4]
-        rz = body_z_axis(quat)
+        rz, thrust = rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out)
         for a in range(3):
             v_qa = s[3 + a] - l[i] * dq[i, a]
-            F[i, a] = -wrench[0] * rz[a] - qp[i, Q_DRAG] * (v_qa - scal[_W0 + a])
+            F[i, a] = -thrust * rz[a] - qp[i, Q_DRAG] * (v_qa - scal[_W0 + a])
         F[i, 2] += m_q[i] * g
-        # Attitude: quat' = 1/2 quat (x) (0, omega); J omega' = tau - omega x J omega.
-        w0, w1, w2 = s[b + OFF_OMEGA], s[b + OFF_OMEGA + 1], s[b + OFF_OMEGA + 2]
-        qw, qx, qy, qz = quat[0], quat[1], quat[2], quat[3]
-        out[b + OFF_QUAT + 0] = 0.5 * (-qx * w0 - qy * w1 - qz * w2)
-        out[b + OFF_QUAT + 1] = 0.5 * (qw * w0 + qy * w2 - qz * w1)
-        out[b + OFF_QUAT + 2] = 0.5 * (qw * w1 + qz * w0 - qx * w2)
-        out[b + OFF_QUAT + 3] = 0.5 * (qw * w2 + qx * w1 - qy * w0)
-        Jw = np.zeros(3)
-        for r in range(3):
-            Jw[r] = qp[i, _J0 + 3 * r] * w0 + qp[i, _J0 + 3 * r + 1] * w1 + qp[i, _J0 + 3 * r + 2] * w2
-        net = np.empty(3)
-        net[0] = wrench[1] - (w1 * Jw[2] - w2 * Jw[1])
-        net[1] = wrench[2] - (w2 * Jw[0] - w0 * Jw[2])
-        net[2] = wrench[3] - (w0 * Jw[1] - w1 * Jw[0])
-        for r in range(3):
-            out[b + OFF_OMEGA + r] = (
-                qp[i, _JINV0 + 3 * r] * net[0]
-                + qp[i, _JINV0 + 3 * r + 1] * net[1]
-                + qp[i, _JINV0 + 3 * r + 2] * net[2]
-            )
-        # Motors: first-order lag towards the command clipped to the rotor's range.
-        for k in range(4):
-            cmd = min(max(motor_cmd[i, k], qp[i, _FMIN0 + k]), qp[i, _FMAX0 + k])
-            out[b + OFF_F + k] = (cmd - s[b + OFF_F + k]) / qp[i, Q_MOTOR_TAU]
     a_l, _a_q, ddq, T = reduced_accelerations(q, dq, F, F_l, m_l, m_q, l)
     for a in range(3):
         out[a] = s[3 + a]
@@ -192,16 +235,17 @@ def derivative(s, motor_cmd, scal, qp, out, tensions):
 
 
 @njit(cache=True)
-def project_to_manifold(s, n):
+def project_to_manifold(s, n, has_load):
     """Put q_i back on S^2, dq_i in its tangent plane, and quaternions at unit norm."""
     for i in range(n):
         b = LOAD_WIDTH + QUAD_WIDTH * i
-        nq = np.sqrt(s[b] ** 2 + s[b + 1] ** 2 + s[b + 2] ** 2)
-        for a in range(3):
-            s[b + a] /= nq
-        radial = s[b] * s[b + 3] + s[b + 1] * s[b + 4] + s[b + 2] * s[b + 5]
-        for a in range(3):
-            s[b + OFF_DQ + a] -= radial * s[b + a]
+        if has_load:
+            nq = np.sqrt(s[b] ** 2 + s[b + 1] ** 2 + s[b + 2] ** 2)
+            for a in range(3):
+                s[b + a] /= nq
+            radial = s[b] * s[b + 3] + s[b + 1] * s[b + 4] + s[b + 2] * s[b + 5]
+            for a in range(3):
+                s[b + OFF_DQ + a] -= radial * s[b + a]
         o = b + OFF_QUAT
         nquat = np.sqrt(s[o] ** 2 + s[o + 1] ** 2 + s[o + 2] ** 2 + s[o + 3] ** 2)
         sign = 1.0 if s[o] >= 0.0 else -1.0  # keep w >= 0: one quaternion per attitude
@@ -210,47 +254,55 @@ def project_to_manifold(s, n):
 
 
 @njit(cache=True)
-def rk4_step(s, motor_cmd, scal, qp, dt, tensions):
+def evaluate(s, motor_cmd, scal, qp, has_load, out, tensions):
+    if has_load:
+        derivative(s, motor_cmd, scal, qp, out, tensions)
+    else:
+        derivative_free(s, motor_cmd, scal, qp, out, tensions)
+
+
+@njit(cache=True)
+def rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work):
     """One RK4 step of length dt in place; ``tensions`` gets the values at the step's start.
 
-    Returns -1 after a step, or, without stepping, the index of the first cable
-    whose tension is negative at the step's start.
+    ``work`` is scratch space of shape (5, len(s)). Returns -1 after a step, or,
+    without stepping, the index of the first cable whose tension is negative at
+    the step's start.
     """
     n = qp.shape[0]
     w = s.shape[0]
-    k1 = np.empty(w)
-    k2 = np.empty(w)
-    k3 = np.empty(w)
-    k4 = np.empty(w)
-    tmp = np.empty(w)
+    k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
     t_stage = np.empty(n)
-    derivative(s, motor_cmd, scal, qp, k1, tensions)
+    evaluate(s, motor_cmd, scal, qp, has_load, k1, tensions)
     for i in range(n):
         if tensions[i] < 0.0:
             return i  # the taut model no longer holds: do not step
     for j in range(w):
         tmp[j] = s[j] + 0.5 * dt * k1[j]
-    derivative(tmp, motor_cmd, scal, qp, k2, t_stage)
+    evaluate(tmp, motor_cmd, scal, qp, has_load, k2, t_stage)
     for j in range(w):
         tmp[j] = s[j] + 0.5 * dt * k2[j]
-    derivative(tmp, motor_cmd, scal, qp, k3, t_stage)
+    evaluate(tmp, motor_cmd, scal, qp, has_load, k3, t_stage)
     for j in range(w):
         tmp[j] = s[j] + dt * k3[j]
-    derivative(tmp, motor_cmd, scal, qp, k4, t_stage)
+    evaluate(tmp, motor_cmd, scal, qp, has_load, k4, t_stage)
     for j in range(w):
         s[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-    project_to_manifold(s, n)
+    project_to_manifold(s, n, has_load)
+    if not has_load:
+        ground_contact(s, n)
     return -1
 
 
 @njit(cache=True)
-def advance(s, motor_cmd, scal, qp, dt, steps, tensions):
+def advance(s, motor_cmd, scal, qp, dt, steps, has_load, tensions):
     """``steps`` RK4 steps with the motor command held; stops before a slack cable.
 
     Returns (steps taken, slack cable index or -1).
     """
+    work = np.empty((5, s.shape[0]))
     for k in range(steps):
-        slack = rk4_step(s, motor_cmd, scal, qp, dt, tensions)
+        slack = rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work)
         if slack >= 0:
             return k, slack
     return steps, -1

@@ -70,7 +70,7 @@ class QuadrotorParams:
     mass: float
     inertia: np.ndarray  # (3, 3) body FRD, kg m^2
     arm_length: float
-    cable_length: float
+    cable_length: float | None  # m; None for a vehicle that carries no load
     motor_thrust_max: float = 8.0  # N per motor
     motor_thrust_min: float = 0.0  # N per motor
     motor_time_constant: float = 0.03  # s, first-order lag
@@ -79,7 +79,8 @@ class QuadrotorParams:
 
     def __post_init__(self) -> None:
         _require_positive("mass", self.mass)
-        _require_positive("cable_length", self.cable_length)
+        if self.cable_length is not None:
+            _require_positive("cable_length", self.cable_length)
         _require_positive("arm_length", self.arm_length)
         _require_positive("motor_time_constant", self.motor_time_constant)
         _require_nonnegative("motor_thrust_min", self.motor_thrust_min)
@@ -92,7 +93,7 @@ class QuadrotorParams:
         if J.shape == (3,):
             J = np.diag(J)
         if J.shape != (3, 3):
-            raise ValueError(f"inertia: expected a (3, 3) matrix or 3 diagonal terms, got {J.shape}")
+            raise ValueError(f"inertia: expected (3, 3) or 3 diagonal terms, got {J.shape}")
         _require_finite("inertia", J)
         if not np.allclose(J, J.T) or np.any(np.linalg.eigvalsh(J) <= 0.0):
             raise ValueError("inertia: must be symmetric positive definite")
@@ -105,7 +106,7 @@ class QuadrotorParams:
     def packed(self) -> np.ndarray:
         row = np.zeros(Q_WIDTH)
         row[Q_MASS] = self.mass
-        row[Q_CABLE] = self.cable_length
+        row[Q_CABLE] = 0.0 if self.cable_length is None else self.cable_length
         row[Q_MOTOR_TAU] = self.motor_time_constant
         row[Q_DRAG] = self.drag_coeff
         row[Q_J] = self.inertia.ravel()
@@ -118,10 +119,14 @@ class QuadrotorParams:
 
 @dataclass(frozen=True)
 class PhysicsParams:
-    """The whole plant: n quadrotors, one point-mass load, environment."""
+    """The whole plant: n quadrotors, one point-mass load, environment.
+
+    ``load_mass=None`` means no load: each quadrotor flies free above flat ground
+    at z = 0 (NED), as a vehicle waiting on the ground for take-off.
+    """
 
     quads: tuple[QuadrotorParams, ...]
-    load_mass: float
+    load_mass: float | None
     load_drag_coeff: float = 0.0
     gravity: float = STANDARD_GRAVITY
     wind_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))  # NED, m/s
@@ -136,7 +141,11 @@ class PhysicsParams:
             if not isinstance(quad, QuadrotorParams):
                 raise ValueError(f"quads[{i}]: expected QuadrotorParams, got {type(quad).__name__}")
         object.__setattr__(self, "quads", quads)
-        _require_positive("load_mass", self.load_mass)
+        if self.load_mass is not None:
+            _require_positive("load_mass", self.load_mass)
+            for i, quad in enumerate(quads):
+                if quad.cable_length is None:
+                    raise ValueError(f"quads[{i}].cable_length: required when there is a load")
         _require_nonnegative("load_drag_coeff", self.load_drag_coeff)
         _require_positive("gravity", self.gravity)
         _require_positive("dt", self.dt)
@@ -151,17 +160,21 @@ class PhysicsParams:
         return len(self.quads)
 
     @property
+    def has_load(self) -> bool:
+        return self.load_mass is not None
+
+    @property
     def quad_masses(self) -> np.ndarray:
         return np.array([q.mass for q in self.quads])
 
     @property
     def cable_lengths(self) -> np.ndarray:
-        return np.array([q.cable_length for q in self.quads])
+        return np.array([q.cable_length or 0.0 for q in self.quads])
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
         """(scalars (S_WIDTH,), per-quad rows (n, Q_WIDTH)) for the compiled kernel."""
         scal = np.zeros(S_WIDTH)
-        scal[S_LOAD_MASS] = self.load_mass
+        scal[S_LOAD_MASS] = self.load_mass or 0.0
         scal[S_LOAD_DRAG] = self.load_drag_coeff
         scal[S_GRAVITY] = self.gravity
         scal[S_WIND] = self.wind_velocity

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernel import advance, derivative, state_width
+from .kernel import advance, evaluate, state_width
 from .params import PhysicsParams
-from .state import SystemState
+from .state import FreeState, SystemState
 
 
 class SlackCableError(RuntimeError):
@@ -37,9 +37,12 @@ class CoupledSimulator:
     is an integer step count times dt, so runs are bit-for-bit deterministic.
     """
 
-    def __init__(self, params: PhysicsParams, state: SystemState) -> None:
-        state.validate(params.n)
+    def __init__(self, params: PhysicsParams, state: SystemState | FreeState) -> None:
         self.params = params
+        self._state_type = SystemState if params.has_load else FreeState
+        if not isinstance(state, self._state_type):
+            raise ValueError(f"state: expected {self._state_type.__name__} for this plant")
+        state.validate(params.n)
         self._scal, self._qp = params.packed()
         self._s = state.to_vector()
         self._tensions = np.empty(params.n)
@@ -56,8 +59,8 @@ class CoupledSimulator:
         return self._steps * self.params.dt
 
     @property
-    def state(self) -> SystemState:
-        return SystemState.from_vector(self._s, self.n)
+    def state(self) -> SystemState | FreeState:
+        return self._state_type.from_vector(self._s, self.n)
 
     @property
     def state_vector(self) -> np.ndarray:
@@ -71,7 +74,9 @@ class CoupledSimulator:
         """Cable tensions (N) at the start of the last step taken."""
         return self._tensions.copy()
 
-    def set_state(self, state: SystemState) -> None:
+    def set_state(self, state: SystemState | FreeState) -> None:
+        if not isinstance(state, self._state_type):
+            raise ValueError(f"state: expected {self._state_type.__name__} for this plant")
         state.validate(self.n)
         self._s = state.to_vector()
 
@@ -84,9 +89,13 @@ class CoupledSimulator:
             raise ValueError("motor_commands: must be finite")
         before = self._s.copy()
         taken, slack = advance(self._s, cmd, self._scal, self._qp, self.params.dt, steps,
-                               self._tensions)
+                               self.params.has_load, self._tensions)
+        self._finish_advance(before, taken, slack, steps)
+
+    def _finish_advance(self, before: np.ndarray, taken: int, slack: int, steps: int) -> None:
+        """Book-keeping after the compiled kernel ran ``taken`` of ``steps`` steps."""
         if not np.all(np.isfinite(self._s)):
-            self._s = before
+            self._s[:] = before
             raise NonFiniteStateError(f"state became non-finite within {steps} steps after "
                                       f"t = {self.time:.3f} s")
         self._steps += taken
@@ -95,7 +104,8 @@ class CoupledSimulator:
 
     def _refresh_tensions(self, motor_commands: np.ndarray) -> None:
         out = np.empty(state_width(self.n))
-        derivative(self._s, motor_commands, self._scal, self._qp, out, self._tensions)
+        evaluate(self._s, motor_commands, self._scal, self._qp, self.params.has_load, out,
+                 self._tensions)
 
     def energy(self) -> float:
         """Kinetic + potential energy of all bodies (J), potential from NED altitude."""
@@ -104,8 +114,10 @@ class CoupledSimulator:
         L = self.params.cable_lengths
         x_q = st.quad_positions(L)
         v_q = st.quad_velocities(L)
-        kin = 0.5 * self.params.load_mass * st.v_l @ st.v_l
-        pot = -self.params.load_mass * g * st.x_l[2]
+        kin, pot = 0.0, 0.0
+        if self.params.has_load:
+            kin += 0.5 * self.params.load_mass * st.v_l @ st.v_l
+            pot -= self.params.load_mass * g * st.x_l[2]
         for i, quad in enumerate(self.params.quads):
             kin += 0.5 * quad.mass * v_q[i] @ v_q[i]
             kin += 0.5 * st.omega[i] @ quad.inertia @ st.omega[i]

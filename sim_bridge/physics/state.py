@@ -37,29 +37,13 @@ class SystemState:
         n = self.n if n is None else n
         shapes = {"x_l": (3,), "v_l": (3,), "q": (n, 3), "dq": (n, 3), "quat": (n, 4),
                   "omega": (n, 3), "motor_thrust": (n, 4)}
-        for name, shape in shapes.items():
-            value = np.asarray(getattr(self, name), dtype=float)
-            if value.shape != shape:
-                raise ValueError(f"state.{name}: expected shape {shape}, got {value.shape}")
-            if not np.all(np.isfinite(value)):
-                raise ValueError(f"state.{name}: must be finite")
+        _check_fields(self, shapes)
         if np.any(np.abs(np.linalg.norm(self.q, axis=1) - 1.0) > 1e-6):
             raise ValueError("state.q: cable directions must be unit vectors")
-        if np.any(np.abs(np.linalg.norm(self.quat, axis=1) - 1.0) > 1e-6):
-            raise ValueError("state.quat: quaternions must have unit norm")
 
     def to_vector(self) -> np.ndarray:
-        s = np.empty(state_width(self.n))
-        s[0:3] = self.x_l
-        s[3:6] = self.v_l
-        for i in range(self.n):
-            b = LOAD_WIDTH + QUAD_WIDTH * i
-            s[b + OFF_Q : b + OFF_Q + 3] = self.q[i]
-            s[b + OFF_DQ : b + OFF_DQ + 3] = self.dq[i]
-            s[b + OFF_QUAT : b + OFF_QUAT + 4] = self.quat[i]
-            s[b + OFF_OMEGA : b + OFF_OMEGA + 3] = self.omega[i]
-            s[b + OFF_F : b + OFF_F + 4] = self.motor_thrust[i]
-        return s
+        return _pack(self.x_l, self.v_l, self.q, self.dq, self.quat, self.omega,
+                     self.motor_thrust)
 
     @classmethod
     def from_vector(cls, s: np.ndarray, n: int) -> SystemState:
@@ -80,6 +64,87 @@ class SystemState:
 
     def quad_velocities(self, cable_lengths: np.ndarray) -> np.ndarray:
         return self.v_l[None, :] - cable_lengths[:, None] * self.dq
+
+
+@dataclass
+class FreeState:
+    """State of load-free quadrotors: positions and velocities in NED, attitude,
+    body rates and rotor thrusts as in ``SystemState``."""
+
+    x_quads: np.ndarray
+    v_quads: np.ndarray
+    quat: np.ndarray
+    omega: np.ndarray
+    motor_thrust: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.x_quads.shape[0]
+
+    def validate(self, n: int | None = None) -> None:
+        n = self.n if n is None else n
+        shapes = {"x_quads": (n, 3), "v_quads": (n, 3), "quat": (n, 4), "omega": (n, 3),
+                  "motor_thrust": (n, 4)}
+        _check_fields(self, shapes)
+
+    def to_vector(self) -> np.ndarray:
+        return _pack(np.zeros(3), np.zeros(3), self.x_quads, self.v_quads, self.quat,
+                     self.omega, self.motor_thrust)
+
+    @classmethod
+    def from_vector(cls, s: np.ndarray, n: int) -> FreeState:
+        blocks = s[LOAD_WIDTH:].reshape(n, QUAD_WIDTH)
+        return cls(
+            x_quads=blocks[:, OFF_Q : OFF_Q + 3].copy(),
+            v_quads=blocks[:, OFF_DQ : OFF_DQ + 3].copy(),
+            quat=blocks[:, OFF_QUAT : OFF_QUAT + 4].copy(),
+            omega=blocks[:, OFF_OMEGA : OFF_OMEGA + 3].copy(),
+            motor_thrust=blocks[:, OFF_F : OFF_F + 4].copy(),
+        )
+
+    def quad_positions(self, cable_lengths: np.ndarray | None = None) -> np.ndarray:
+        return self.x_quads.copy()
+
+    def quad_velocities(self, cable_lengths: np.ndarray | None = None) -> np.ndarray:
+        return self.v_quads.copy()
+
+
+def _check_fields(state: SystemState | FreeState, shapes: dict[str, tuple[int, ...]]) -> None:
+    for name, shape in shapes.items():
+        value = np.asarray(getattr(state, name), dtype=float)
+        if value.shape != shape:
+            raise ValueError(f"state.{name}: expected shape {shape}, got {value.shape}")
+        if not np.all(np.isfinite(value)):
+            raise ValueError(f"state.{name}: must be finite")
+    if np.any(np.abs(np.linalg.norm(state.quat, axis=1) - 1.0) > 1e-6):
+        raise ValueError("state.quat: quaternions must have unit norm")
+
+
+def _pack(x_l, v_l, a, b, quat, omega, motors) -> np.ndarray:
+    n = quat.shape[0]
+    s = np.empty(state_width(n))
+    s[0:3] = x_l
+    s[3:6] = v_l
+    blocks = s[LOAD_WIDTH:].reshape(n, QUAD_WIDTH)
+    blocks[:, OFF_Q : OFF_Q + 3] = a
+    blocks[:, OFF_DQ : OFF_DQ + 3] = b
+    blocks[:, OFF_QUAT : OFF_QUAT + 4] = quat
+    blocks[:, OFF_OMEGA : OFF_OMEGA + 3] = omega
+    blocks[:, OFF_F : OFF_F + 4] = motors
+    return s
+
+
+def ground_state(params: PhysicsParams, x_quads: np.ndarray, yaw: np.ndarray | None = None
+                 ) -> FreeState:
+    """Load-free vehicles at rest, level, rotors stopped, at ``x_quads`` (z = 0 on the ground)."""
+    n = params.n
+    x_quads = np.asarray(x_quads, dtype=float).reshape(n, 3)
+    yaw = np.zeros(n) if yaw is None else np.asarray(yaw, dtype=float).reshape(n)
+    quat = np.column_stack([np.cos(yaw / 2), np.zeros(n), np.zeros(n), np.sin(yaw / 2)])
+    state = FreeState(x_quads=x_quads.copy(), v_quads=np.zeros((n, 3)), quat=quat,
+                      omega=np.zeros((n, 3)), motor_thrust=np.zeros((n, 4)))
+    state.validate(n)
+    return state
 
 
 def equilibrium_tensions(q: np.ndarray, load_weight: float) -> np.ndarray:
