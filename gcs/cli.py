@@ -1,0 +1,173 @@
+"""The ``cooplift`` command line (also ``python -m gcs``).
+
+The one place that reads a mission and builds both its views: the simulator's
+(``PhysicsParams``, ``RateLoopParams``, initial ``SystemState``) and the
+controller's (``ControllerConfig``, trajectory, thrust models, limits).
+
+Subcommands are entries of ``COMMANDS``: a name, a help line, a function adding
+its arguments and a function running it (``args -> exit code``). Later ones
+(``bridge``, ``fly``, ``tui``) plug in there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from gcs.mission import CONTROLLER_KINDS, MissionError, MissionSpec, load_mission, with_overrides
+
+EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
+
+EXIT_CODES_HELP = """exit codes:
+  check: 0 feasible, 1 infeasible (first violation printed), 2 invalid mission/arguments
+  sim:   0 completed, 1 aborted (infeasible, slack cable, a limit broken), 2 invalid"""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with its errors on one line (exit code 2, as argparse does)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_INVALID, f"{self.prog}: error: {' '.join(message.split())}\n")
+
+
+@dataclass(frozen=True)
+class Command:
+    name: str
+    help: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not 0.0 < value < 1e6:
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return value
+
+
+def _fail(message: str, code: int) -> int:
+    print(f"cooplift: {' '.join(str(message).split())}", file=sys.stderr)
+    return code
+
+
+def _load(args: argparse.Namespace) -> MissionSpec:
+    spec = load_mission(args.mission)
+    controller = getattr(args, "controller", None)
+    duration = getattr(args, "duration", None)
+    if controller is not None or duration is not None:
+        spec = with_overrides(spec, controller=controller, duration_s=duration)
+    return spec
+
+
+# --- check ---------------------------------------------------------------------------
+def _configure_check(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mission", type=Path, help="mission file (YAML)")
+    p.add_argument("--controller", choices=CONTROLLER_KINDS, help="override controller.kind")
+    p.add_argument("--duration", type=_positive_float, metavar="S", help="override duration_s")
+
+
+def _run_check(args: argparse.Namespace) -> int:
+    from gcs.mission.preflight import preflight
+
+    try:
+        spec = _load(args)
+        report = preflight(spec)
+    except (MissionError, ValueError) as exc:
+        return _fail(exc, EXIT_INVALID)
+    if not report.feasible:
+        return _fail(f"{args.mission}: infeasible: {report.first_violation}", EXIT_FAILED)
+    print(f"{args.mission}: feasible: {report.summary}")
+    return EXIT_OK
+
+
+# --- sim -----------------------------------------------------------------------------
+def _configure_sim(p: argparse.ArgumentParser) -> None:
+    _configure_check(p)
+    p.add_argument("--out", type=Path, metavar="DIR",
+                   help="output directory (default runs/<mission name>)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+
+
+def _run_sim(args: argparse.Namespace) -> int:
+    from gcs.control import make_controller
+    from gcs.mission import views
+    from gcs.mission.preflight import preflight
+    from gcs.runner.simulate import SimViews, simulate
+
+    try:
+        spec = _load(args)
+        report = preflight(spec)
+        physics = views.physics_params(spec)
+        sim_views = SimViews(
+            physics=physics,
+            rate_loops=views.rate_loop_params(spec),
+            initial_state=views.initial_state(spec, physics),
+            controller=make_controller(views.controller_config(spec), views.trajectory(spec)),
+            trajectory=views.trajectory(spec),
+            thrust_models=views.thrust_models(spec),
+            limits=views.safety_limits(spec),
+        )
+    except (MissionError, ValueError) as exc:
+        return _fail(exc, EXIT_INVALID)
+    if not report.feasible:
+        return _fail(f"{args.mission}: infeasible: {report.first_violation}", EXIT_FAILED)
+    out_dir = args.out if args.out is not None else Path("runs") / spec.name
+    outcome = simulate(spec, sim_views, out_dir, plots=not args.no_plots,
+                       show_progress=not args.quiet)
+    m = outcome.metrics
+    if not args.quiet:
+        conv = m["convergence_time_s"]
+        print(f"{spec.name} ({m['controller']}): {m['sim_seconds']:.1f} s simulated in "
+              f"{m['wall_seconds']:.2f} s; final load error {m['final_load_error_m']:.4f} m, "
+              f"mean {m['mean_load_error_m']:.4f} m, converged "
+              f"{'never' if conv is None else f'at {conv:.2f} s'}; results in {out_dir}")
+    if not outcome.result.completed:
+        return _fail(f"{args.mission}: aborted: {outcome.result.abort_reason}", EXIT_FAILED)
+    return EXIT_OK
+
+
+COMMANDS: list[Command] = [
+    Command("check", "preflight feasibility of a mission from flatness", _configure_check,
+            _run_check),
+    Command("sim", "simulate a mission in-process (controller + emulated PX4 + physics)",
+            _configure_sim, _run_sim),
+]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = OneLineParser(prog="cooplift", description="Cooperative slung-load transport "
+                           "with several PX4 quadrotors: check, simulate and fly missions.",
+                           epilog=EXIT_CODES_HELP,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
+    sub.required = True
+    for cmd in COMMANDS:
+        p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help, epilog=EXIT_CODES_HELP,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        cmd.configure(p)
+        p.set_defaults(_run=cmd.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``cooplift``; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help (0) or a bad flag (2)
+        return int(exc.code or 0)
+    try:
+        return args._run(args)
+    except KeyboardInterrupt:
+        return _fail("interrupted", EXIT_FAILED)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

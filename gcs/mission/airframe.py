@@ -1,0 +1,99 @@
+"""Schema of the reusable profiles: airframes (vehicle + PX4 rate loop) and loads.
+
+A mission names a profile (``airframe: x500``) or writes one inline; profiles live
+in ``mission_configs/profiles/{airframes,loads}/<name>.yaml``.
+"""
+
+from __future__ import annotations
+
+from pydantic import Field, model_validator
+
+from .types import (
+    Fraction,
+    Length,
+    Mass,
+    NonNegativeReal,
+    PositiveReal,
+    PositiveVec3,
+    Seconds,
+    Section,
+)
+
+
+class MotorSpec(Section):
+    """One rotor: thrust limits (N), first-order lag (s), yaw moment per newton (m)."""
+
+    thrust_max_n: PositiveReal
+    thrust_min_n: NonNegativeReal = 0.0
+    time_constant_s: Seconds = 0.03
+    yaw_moment_coeff_m: NonNegativeReal = 0.016
+
+    @model_validator(mode="after")
+    def _limits_ordered(self) -> MotorSpec:
+        if self.thrust_min_n >= self.thrust_max_n:
+            raise ValueError("thrust_min_n must be below thrust_max_n")
+        return self
+
+
+class ThrustModelSpec(Section):
+    """PX4's thrust curve: rotor thrust = thrust_max * (f u^2 + (1 - f) u), f = THR_MDL_FAC."""
+
+    thr_mdl_fac: Fraction = 0.0
+
+
+class RateLoopSpec(Section):
+    """PX4 multicopter rate-controller parameters; unset ones keep PX4's defaults."""
+
+    MC_ROLLRATE_P: NonNegativeReal | None = None
+    MC_ROLLRATE_I: NonNegativeReal | None = None
+    MC_ROLLRATE_D: NonNegativeReal | None = None
+    MC_ROLLRATE_FF: NonNegativeReal | None = None
+    MC_ROLLRATE_K: PositiveReal | None = None
+    MC_PITCHRATE_P: NonNegativeReal | None = None
+    MC_PITCHRATE_I: NonNegativeReal | None = None
+    MC_PITCHRATE_D: NonNegativeReal | None = None
+    MC_PITCHRATE_FF: NonNegativeReal | None = None
+    MC_PITCHRATE_K: PositiveReal | None = None
+    MC_YAWRATE_P: NonNegativeReal | None = None
+    MC_YAWRATE_I: NonNegativeReal | None = None
+    MC_YAWRATE_D: NonNegativeReal | None = None
+    MC_YAWRATE_FF: NonNegativeReal | None = None
+    MC_YAWRATE_K: PositiveReal | None = None
+    MC_RR_INT_LIM: NonNegativeReal | None = None
+    MC_PR_INT_LIM: NonNegativeReal | None = None
+    MC_YR_INT_LIM: NonNegativeReal | None = None
+    IMU_DGYRO_CUTOFF: PositiveReal | None = None
+
+    def overrides(self) -> dict[str, float]:
+        """Only the parameters the file sets (PX4 names)."""
+        return {k: v for k, v in self.model_dump().items() if v is not None}
+
+
+class AirframeSpec(Section):
+    """A quad-X airframe: rigid body, rotors, thrust curve and its PX4 rate loop."""
+
+    description: str = ""
+    mass: Mass
+    inertia: PositiveVec3  # diagonal of the body-FRD inertia, kg m^2
+    arm_length: Length
+    motor: MotorSpec
+    thrust_model: ThrustModelSpec = Field(default_factory=ThrustModelSpec)
+    drag_coeff: NonNegativeReal = 0.0  # N s/m, linear airframe drag
+    rate_loop: RateLoopSpec = Field(default_factory=RateLoopSpec)
+
+    @property
+    def max_thrust_n(self) -> float:
+        """Collective thrust at full command (four rotors)."""
+        return 4.0 * self.motor.thrust_max_n
+
+    @property
+    def min_thrust_n(self) -> float:
+        return 4.0 * self.motor.thrust_min_n
+
+
+class LoadSpec(Section):
+    """A point-mass load (the paper's model)."""
+
+    description: str = ""
+    mass: Mass
+    drag_coeff: NonNegativeReal = 0.0  # N s/m, linear drag on the load

@@ -1,0 +1,126 @@
+"""Preflight feasibility of a mission: the nominal thrusts, tilts and tensions along
+the whole reference (from flatness, ``gcs.flatness.check_feasibility``) and the
+nominal positions against the geofence. ``cooplift check`` runs it alone; ``sim``
+(and ``fly``) refuse a mission that fails it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gcs.flatness import FlatModel, check_feasibility, forward
+
+from . import views
+from .schema import MissionSpec
+
+
+@dataclass(frozen=True)
+class PreflightReport:
+    feasible: bool
+    first_violation: str | None  # one line: what, which vehicle, value, limit, time
+    summary: str  # peaks over the reference, for the user
+    samples: int
+
+
+def flat_model(spec: MissionSpec) -> FlatModel:
+    """The true system's flat model (the mission's masses, not the controller's belief)."""
+    sched = views.schedule(spec)
+    return FlatModel(
+        load_mass=spec.load.mass,
+        quad_masses=tuple(v.airframe.mass for v in spec.vehicles),
+        cable_lengths=tuple(v.cable_length for v in spec.vehicles),
+        beta=tuple(sched.beta),
+        azimuths=tuple(sched.cable_azimuths()),
+        gravity=spec.simulation.gravity,
+    )
+
+
+def _sample_times(spec: MissionSpec) -> np.ndarray:
+    dt = 1.0 / spec.simulation.control_rate_hz
+    return np.arange(int(math.floor(spec.duration_s / dt + 1e-9)) + 1) * dt
+
+
+def _fence_violation(spec: MissionSpec, t: float, bodies: list[tuple[str, np.ndarray]]
+                     ) -> str | None:
+    fence = spec.safety.geofence
+    if fence is None:
+        return None
+    lo, hi = np.array(fence.min), np.array(fence.max)
+    for name, x in bodies:
+        if np.any(x < lo) or np.any(x > hi):
+            return (f"{name}: nominal position [{x[0]:.2f}, {x[1]:.2f}, {x[2]:.2f}] m outside "
+                    f"the geofence at t = {t:.2f} s")
+    return None
+
+
+def _free_flying_quad(spec: MissionSpec) -> PreflightReport:
+    """No load: T r = m (g e3 - a_d) for each vehicle on the reference itself."""
+    traj = views.trajectory(spec)
+    g = spec.simulation.gravity
+    limits = views.max_thrust_n(spec)
+    peak_T = np.zeros(spec.n)
+    peak_tilt = np.zeros(spec.n)
+    times = _sample_times(spec)
+    for t in times:
+        jet = traj.jet(float(t))
+        fence = _fence_violation(spec, float(t), [("vehicle 0", jet[0])])
+        if fence:
+            return PreflightReport(False, fence, "", len(times))
+        for i, v in enumerate(spec.vehicles):
+            f = v.airframe.mass * (np.array([0.0, 0.0, g]) - jet[2])
+            T = float(np.linalg.norm(f))
+            tilt = math.degrees(math.acos(min(max(f[2] / T, -1.0), 1.0)))
+            peak_T[i], peak_tilt[i] = max(peak_T[i], T), max(peak_tilt[i], tilt)
+            if T > limits[i]:
+                return PreflightReport(False, f"vehicle {i}: thrust {T:.2f} N above the limit "
+                                       f"{limits[i]:g} N at t = {t:.2f} s", "", len(times))
+            if tilt > spec.safety.max_tilt_deg:
+                return PreflightReport(False, f"vehicle {i}: tilt {tilt:.1f} deg above the "
+                                       f"limit {spec.safety.max_tilt_deg:g} deg at t = {t:.2f} s",
+                                       "", len(times))
+    summary = (f"peak thrust {peak_T.max():.2f} N, peak tilt {peak_tilt.max():.1f} deg "
+               f"over {spec.duration_s:g} s")
+    return PreflightReport(True, None, summary, len(times))
+
+
+_UNITS = {"thrust": "N", "tilt": "deg", "tension": "N"}
+_WORD = {"thrust": "above", "tilt": "above", "tension": "below"}
+
+
+def preflight(spec: MissionSpec) -> PreflightReport:
+    """Feasibility of the reference for this mission (raises ValueError if the
+    schedule itself is singular)."""
+    if spec.load is None:
+        return _free_flying_quad(spec)
+    traj = views.trajectory(spec)
+    model = flat_model(spec)
+    dt = 1.0 / spec.simulation.control_rate_hz
+    rep = check_feasibility(traj, model, max_thrust_n=views.max_thrust_n(spec),
+                            max_tilt_deg=spec.safety.max_tilt_deg,
+                            min_tension_n=spec.safety.min_tension_n, dt=dt,
+                            duration=spec.duration_s)
+    first = None
+    if rep.violations:
+        v = rep.violations[0]
+        if v.quantity == "singular":
+            first = f"flat outputs singular at t = {v.t:.2f} s: {v.detail}"
+        else:
+            who = f"cable {v.vehicle}" if v.quantity == "tension" else f"vehicle {v.vehicle}"
+            unit = _UNITS[v.quantity]
+            first = (f"{who}: {v.quantity} {v.value:.2f} {unit} {_WORD[v.quantity]} the limit "
+                     f"{v.limit:g} {unit} at t = {v.t:.2f} s")
+    if first is None:
+        for t in _sample_times(spec):
+            st = forward(traj.jet(float(t)), model)
+            bodies = [("load", traj.jet(float(t))[0])]
+            bodies += [(f"vehicle {i}", st.x_Q[i, 0]) for i in range(spec.n)]
+            first = _fence_violation(spec, float(t), bodies)
+            if first:
+                break
+    summary = (f"peak thrust {rep.peak_thrust_n.max():.2f} N, peak tilt "
+               f"{rep.peak_tilt_deg.max():.1f} deg, min tension {rep.min_tension_n.min():.2f} N "
+               f"over {spec.duration_s:g} s")
+    return PreflightReport(first is None, first, summary, rep.samples)

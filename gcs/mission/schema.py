@@ -1,0 +1,214 @@
+"""The mission file schema (pydantic v2): one source of truth for every parameter.
+
+Top-level sections: ``vehicles``, ``load``, ``controller``, ``schedule`` (flat
+outputs), ``trajectory``, ``duration_s``, ``initial``, ``safety``, ``simulation``,
+and the ground-station sections ``connections``, ``end``, ``monitor``, ``abort``,
+``bridge`` (optional, with defaults). Profiles named by string are resolved by
+``gcs.mission.loader`` before this schema sees the data.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from .airframe import AirframeSpec, LoadSpec
+from .ground import AbortSpec, BridgeSpec, ConnectionsSpec, EndSpec, MonitorSpec
+from .types import (
+    STANDARD_GRAVITY,
+    Angle,
+    Beta,
+    Length,
+    Mass,
+    Name,
+    NonNegativeReal,
+    PositiveReal,
+    RateHz,
+    Real,
+    Seconds,
+    Section,
+    Seed,
+    TiltDeg,
+    Vec3,
+)
+
+# The controller kinds of gcs.control (ControllerConfig.kind).
+ControllerKind = Literal["cooperative", "cooperative-ideal-thrust", "free-flying",
+                         "single-slung-load", "free-flying-quad"]
+CONTROLLER_KINDS: tuple[str, ...] = ControllerKind.__args__
+
+
+class VehicleSpec(Section):
+    """One vehicle: its airframe, its cable and its heading."""
+
+    name: Name | None = None
+    airframe: AirframeSpec
+    cable_length: Length  # m, l_i
+    yaw: Angle = 0.0  # rad, heading held by the controller (NED, from north)
+
+
+class GainsSpec(Section):
+    """Controller gains: load PD (k_x 1/s^2, k_v 1/s), cable S^2 PD (k_q, k_w), thrust
+    direction k_Q (1/s), yaw k_yaw (1/s), and the weight of the inner-loop term of the
+    Lyapunov function (20) for the backstepping rate law.
+
+    The free-flying kinds use ``k_x``, ``k_v`` on each vehicle's position, ``k_Q`` and
+    ``k_yaw``; the others are ignored there.
+    """
+
+    k_x: PositiveReal = 4.0
+    k_v: PositiveReal = 4.0
+    k_q: PositiveReal = 16.0
+    k_w: PositiveReal = 8.0
+    k_Q: PositiveReal = 20.0  # noqa: N815 - the paper's symbol
+    k_yaw: PositiveReal = 2.0
+    inner_weight: PositiveReal = 1.0
+
+
+class ControllerSpec(Section):
+    kind: ControllerKind = "cooperative"
+    gains: GainsSpec = Field(default_factory=GainsSpec)
+    # The controller's belief of the load mass (kg); None: the true one.
+    load_mass_estimate: Mass | None = None
+    # Look-ahead for a held command and the rate loop's lag (s); None: half a control
+    # period plus the motor time constant (docs/reproduction.md, error budget).
+    prediction_horizon_s: NonNegativeReal | None = None
+    # r*' of the inner loop: differentiated along the model, or the paper's filter.
+    r_star_derivative: Literal["analytic", "filtered"] = "analytic"
+    filter_time_constant_s: Seconds = 0.02
+    inner_loop_law: Literal["cascade", "backstepping"] = "cascade"
+
+
+class ScheduleSpec(Section):
+    """Flat-output schedule (constant): cable angles beta_i to the total-tension
+    direction, eq. (4)-(5), and the rotation gamma of the cable plane about it."""
+
+    beta: list[Beta] = Field(max_length=16)
+    gamma: Angle = 0.0
+    # Azimuths of the cables about the total-tension direction (n > 2, paper 5.3).
+    azimuth: list[Angle] | None = None
+
+
+class CircleSpec(Section):
+    """x_ld(t) = c + [A sin(w t), A cos(w t), 0] (the paper's Section 4)."""
+
+    kind: Literal["circle"]
+    center: Vec3
+    radius: PositiveReal
+    omega: Real  # rad/s
+
+
+class HelixSpec(Section):
+    """The circle with a sinusoidal altitude: z = c_z + h sin(w_z t)."""
+
+    kind: Literal["helix"]
+    center: Vec3
+    radius: PositiveReal
+    omega: Real
+    altitude_amplitude: NonNegativeReal
+    altitude_omega: Real
+
+
+class HoverSpec(Section):
+    kind: Literal["hover"]
+    position: Vec3
+
+
+TrajectorySpec = Annotated[CircleSpec | HelixSpec | HoverSpec, Field(discriminator="kind")]
+
+
+class InitialSpec(Section):
+    """Start airborne at the reference's start point plus ``offset`` (the paper's way)."""
+
+    offset: Vec3 = (0.0, 0.0, 0.0)
+
+
+class GeofenceSpec(Section):
+    """Axis-aligned box (NED, m) every vehicle and the load must stay inside."""
+
+    min: Vec3
+    max: Vec3
+
+    @model_validator(mode="after")
+    def _ordered(self) -> GeofenceSpec:
+        if any(lo >= hi for lo, hi in zip(self.min, self.max, strict=True)):
+            raise ValueError("every component of min must be below max")
+        return self
+
+
+class SafetySpec(Section):
+    max_tilt_deg: TiltDeg = 60.0
+    min_tension_n: NonNegativeReal = 0.5
+    # Per-vehicle collective thrust limit (N); None: what the rotors can give.
+    max_thrust_n: PositiveReal | None = None
+    geofence: GeofenceSpec | None = None
+
+
+class SimulationSpec(Section):
+    physics_rate_hz: RateHz = 1000.0
+    control_rate_hz: RateHz = 100.0
+    seed: Seed = 0
+    gravity: PositiveReal = STANDARD_GRAVITY
+    wind_velocity: Vec3 = (0.0, 0.0, 0.0)  # NED, m/s
+
+    @model_validator(mode="after")
+    def _integer_ratio(self) -> SimulationSpec:
+        ratio = self.physics_rate_hz / self.control_rate_hz
+        if ratio < 1.0 or abs(ratio - round(ratio)) > 1e-9:
+            raise ValueError("physics_rate_hz must be a whole multiple of control_rate_hz")
+        return self
+
+
+class MissionSpec(Section):
+    name: Name
+    description: str = ""
+    vehicles: list[VehicleSpec] = Field(min_length=1, max_length=16)
+    load: LoadSpec | None  # None: free-flying vehicles with no load
+    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    schedule: ScheduleSpec | None = None
+    trajectory: TrajectorySpec
+    duration_s: Seconds
+    initial: InitialSpec = Field(default_factory=InitialSpec)
+    safety: SafetySpec = Field(default_factory=SafetySpec)
+    simulation: SimulationSpec = Field(default_factory=SimulationSpec)
+    connections: ConnectionsSpec = Field(default_factory=ConnectionsSpec)
+    end: EndSpec = Field(default_factory=EndSpec)
+    monitor: MonitorSpec = Field(default_factory=MonitorSpec)
+    abort: AbortSpec = Field(default_factory=AbortSpec)
+    bridge: BridgeSpec = Field(default_factory=BridgeSpec)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> MissionSpec:
+        n = len(self.vehicles)
+        kind = self.controller.kind
+        if self.load is None:
+            if kind != "free-flying-quad":
+                raise ValueError(f"load: required by controller.kind {kind!r} "
+                                 "(only 'free-flying-quad' flies without a load)")
+            return self
+        if kind == "free-flying-quad":
+            raise ValueError("controller.kind: 'free-flying-quad' flies without a load; "
+                             "set load: null or pick another kind")
+        if kind == "single-slung-load" and n != 1:
+            raise ValueError(f"controller.kind: 'single-slung-load' takes 1 vehicle, got {n}")
+        if n == 1:
+            # One cable follows the required tension direction: nothing to schedule.
+            if self.schedule is not None and len(self.schedule.beta) not in (0, 1):
+                raise ValueError("schedule.beta: one vehicle takes at most one angle")
+            return self
+        if self.schedule is None:
+            raise ValueError("schedule: required when two or more vehicles carry a load")
+        if len(self.schedule.beta) != n:
+            raise ValueError(f"schedule.beta: expected {n} angles (one per vehicle), "
+                             f"got {len(self.schedule.beta)}")
+        if n == 2 and self.schedule.beta[0] + self.schedule.beta[1] >= math.pi:
+            raise ValueError("schedule.beta: beta_1 + beta_2 must be below pi")
+        if n > 2 and (self.schedule.azimuth is None or len(self.schedule.azimuth) != n):
+            raise ValueError(f"schedule.azimuth: expected {n} azimuths for {n} vehicles")
+        return self
+
+    @property
+    def n(self) -> int:
+        return len(self.vehicles)

@@ -1,0 +1,114 @@
+"""One control cycle, independent of the transport (``sim`` and ``fly`` share it).
+
+measurements -> ``ControllerState`` -> controller -> setpoints (body rates, thrust
+in newtons and normalized through each vehicle's thrust model, thrust vectors) ->
+log row -> safety monitor. The transport (in-process plant or MAVLink) only
+gathers a ``Measurement`` and applies the ``Setpoints``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from gcs.control import ControllerState, ControlOutput, quat_to_rotation
+from gcs.link.thrust_model import ThrustModel
+from gcs.trajectory import Trajectory
+
+from .monitor import SafetyMonitor
+from .recorder import CycleRecord, Recorder
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the transport knows at time ``t`` (s), NED / body FRD, SI.
+
+    x_quads, v_quads: (n, 3) vehicle positions, velocities. quat: (n, 4) (w, x, y, z) body
+    -> NED. omega: (n, 3) body rates. x_l, v_l: (3,) load (None without a load).
+    tensions: (n,) cable tensions if measured (the simulator knows them), else None.
+    """
+
+    t: float
+    x_quads: np.ndarray
+    v_quads: np.ndarray
+    quat: np.ndarray
+    omega: np.ndarray
+    x_l: np.ndarray | None = None
+    v_l: np.ndarray | None = None
+    tensions: np.ndarray | None = None
+
+    @property
+    def n(self) -> int:
+        return self.x_quads.shape[0]
+
+
+@dataclass(frozen=True)
+class Setpoints:
+    """Per-vehicle commands: body rates FRD (rad/s), thrust (N and normalized 0..1),
+    and the thrust vectors T_Qi r_Qi (N, NED) for the ideal-thrust plant."""
+
+    body_rates: np.ndarray
+    thrust_n: np.ndarray
+    thrust_normalized: np.ndarray
+    thrust_vectors: np.ndarray
+
+
+@dataclass(frozen=True)
+class CycleResult:
+    setpoints: Setpoints
+    output: ControlOutput
+    record: CycleRecord
+    abort: str | None  # why the run must stop now (None: carry on)
+
+
+def tilt_deg(quat: np.ndarray) -> np.ndarray:
+    """Angle between each body z axis and the vertical (deg)."""
+    R = quat_to_rotation(quat)
+    return np.degrees(np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0)))
+
+
+class ControlCycle:
+    """The per-cycle logic; ``step(measurement) -> CycleResult``."""
+
+    def __init__(self, controller: object, trajectory: Trajectory,
+                 thrust_models: Sequence[ThrustModel], recorder: Recorder | None = None,
+                 monitor: SafetyMonitor | None = None) -> None:
+        self.controller = controller
+        self.trajectory = trajectory
+        self.thrust_models = list(thrust_models)
+        self.recorder = recorder
+        self.monitor = monitor
+
+    def controller_state(self, m: Measurement) -> ControllerState:
+        R = quat_to_rotation(m.quat)
+        if m.x_l is None:
+            return ControllerState.from_vehicles(m.t, m.x_quads, m.v_quads, R, m.omega)
+        return ControllerState.from_positions(m.t, m.x_l, m.v_l, m.x_quads, m.v_quads, R, m.omega)
+
+    def step(self, m: Measurement) -> CycleResult:
+        out: ControlOutput = self.controller.compute(self.controller_state(m))
+        thrust_n = np.asarray(out.thrust_n, dtype=float)
+        normalized = np.array([tm.normalized(T) for tm, T in zip(self.thrust_models, thrust_n,
+                                                                 strict=True)])
+        sp = Setpoints(body_rates=np.asarray(out.body_rates, dtype=float), thrust_n=thrust_n,
+                       thrust_normalized=normalized,
+                       thrust_vectors=np.asarray(out.thrust_vectors, dtype=float))
+        x_ld = self.trajectory.jet(m.t)[0]
+        tracked = m.x_l if m.x_l is not None else m.x_quads[0]
+        tensions = m.tensions if m.tensions is not None else np.full(m.n, np.nan)
+        lyap = out.lyapunov
+        record = CycleRecord(
+            t=m.t, x_l=np.asarray(tracked, dtype=float), x_ld=x_ld, tensions=tensions,
+            thrust_n=thrust_n, thrust_normalized=normalized, body_rates=sp.body_rates,
+            x_quad=m.x_quads, x_quad_ref=np.asarray(out.reference.x_Qd, dtype=float),
+            tilt_deg=tilt_deg(m.quat),
+            lyapunov=(lyap.load, lyap.cable, lyap.inner, lyap.total),
+        )
+        if self.recorder is not None:
+            self.recorder.write(record)
+        abort = None
+        if self.monitor is not None:
+            abort = self.monitor.check(m, record)
+        return CycleResult(setpoints=sp, output=out, record=record, abort=abort)

@@ -1,0 +1,81 @@
+"""Run metrics (``metrics.json``); the key names are a contract other tools read.
+
+Keys: mean_load_error_m, rms_load_error_m (over the last half of the run),
+max_load_error_m, final_load_error_m (mean over the last ``final_window_s``),
+convergence_time_s (first time after which the error stays below
+``convergence_threshold_m``; null if it never does), min_tension_n, max_thrust_n,
+max_tilt_deg, lyapunov_final, sim_seconds, wall_seconds, controller, mission.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .recorder import Recorder
+
+METRIC_KEYS = (
+    "mean_load_error_m", "rms_load_error_m", "max_load_error_m", "final_load_error_m",
+    "convergence_time_s", "min_tension_n", "max_thrust_n", "max_tilt_deg", "lyapunov_final",
+    "sim_seconds", "wall_seconds", "controller", "mission",
+)
+
+
+@dataclass(frozen=True)
+class MetricSettings:
+    final_window_s: float = 5.0
+    convergence_threshold_m: float = 0.05
+
+
+def convergence_time(t: np.ndarray, err: np.ndarray, threshold: float) -> float | None:
+    """First time after which ``err`` stays below ``threshold`` (None: never settles)."""
+    above = np.nonzero(err >= threshold)[0]
+    if above.size == 0:
+        return float(t[0]) if t.size else None
+    last = int(above[-1])
+    return float(t[last + 1]) if last + 1 < t.size else None
+
+
+def _finite_or_none(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def compute_metrics(recorder: Recorder, *, controller: str, mission: str, sim_seconds: float,
+                    wall_seconds: float, settings: MetricSettings | None = None
+                    ) -> dict[str, Any]:
+    """Metrics of a (possibly aborted) run from its recorded cycles."""
+    s = settings or MetricSettings()
+    data = recorder.array()
+    col = recorder.header.index
+    n = recorder.n
+    out: dict[str, Any] = dict.fromkeys(METRIC_KEYS)
+    out.update(controller=controller, mission=mission, sim_seconds=float(sim_seconds),
+               wall_seconds=float(wall_seconds))
+    if data.shape[0] == 0:
+        return out
+    t = data[:, col("t")]
+    err = data[:, col("e_l_norm")]
+    half = t >= t[0] + 0.5 * (t[-1] - t[0])
+    final = t >= t[-1] - s.final_window_s
+    out["mean_load_error_m"] = float(np.mean(err[half]))
+    out["rms_load_error_m"] = float(np.sqrt(np.mean(err[half] ** 2)))
+    out["max_load_error_m"] = float(np.max(err))
+    out["final_load_error_m"] = float(np.mean(err[final]))
+    out["convergence_time_s"] = convergence_time(t, err, s.convergence_threshold_m)
+    tensions = data[:, [col(f"T_{i}") for i in range(n)]]
+    out["min_tension_n"] = (_finite_or_none(float(np.nanmin(tensions)))
+                            if np.any(np.isfinite(tensions)) else None)
+    out["max_thrust_n"] = float(np.max(data[:, [col(f"thrust_{i}") for i in range(n)]]))
+    out["max_tilt_deg"] = float(np.max(data[:, [col(f"tilt_{i}_deg") for i in range(n)]]))
+    out["lyapunov_final"] = float(data[-1, col("V_total")])
+    return out
+
+
+def write_metrics(path: Path, metrics: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(metrics, indent=2, sort_keys=False) + "\n", encoding="utf-8")

@@ -1,0 +1,72 @@
+"""Safety monitor: the mission's limits checked on every cycle (``sim`` and ``fly``).
+
+A broken limit returns one line naming the limit, the vehicle or cable, the
+value and the time; the runner aborts on it (``sim`` exit code 1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .cycle import Measurement
+    from .recorder import CycleRecord
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """max_tilt_deg: deg. min_tension_n: N (checked when tensions are measured).
+    max_thrust_n: (n,) N per vehicle; saturated longer than saturation_time_s (s)
+    aborts. geofence_min/max: (3,) NED box (None: no fence). max_load_error_m: m."""
+
+    max_tilt_deg: float
+    min_tension_n: float
+    max_thrust_n: tuple[float, ...]
+    saturation_time_s: float
+    max_load_error_m: float
+    geofence_min: tuple[float, float, float] | None = None
+    geofence_max: tuple[float, float, float] | None = None
+
+
+class SafetyMonitor:
+    def __init__(self, limits: SafetyLimits) -> None:
+        self.limits = limits
+        self._saturated_since: dict[int, float] = {}
+
+    def check(self, m: Measurement, rec: CycleRecord) -> str | None:
+        lim = self.limits
+        t = m.t
+        if m.tensions is not None:
+            i = int(np.argmin(m.tensions))
+            if m.tensions[i] < lim.min_tension_n:
+                return (f"cable {i}: tension {m.tensions[i]:.3f} N below the minimum "
+                        f"{lim.min_tension_n:g} N at t = {t:.3f} s")
+        i = int(np.argmax(rec.tilt_deg))
+        if rec.tilt_deg[i] > lim.max_tilt_deg:
+            return (f"vehicle {i}: tilt {rec.tilt_deg[i]:.1f} deg above the maximum "
+                    f"{lim.max_tilt_deg:g} deg at t = {t:.3f} s")
+        for i, T in enumerate(rec.thrust_n):
+            if T >= lim.max_thrust_n[i]:
+                start = self._saturated_since.setdefault(i, t)
+                if t - start >= lim.saturation_time_s:
+                    return (f"vehicle {i}: thrust saturated at {lim.max_thrust_n[i]:g} N "
+                            f"for {t - start:.2f} s (limit {lim.saturation_time_s:g} s) "
+                            f"at t = {t:.3f} s")
+            else:
+                self._saturated_since.pop(i, None)
+        err = float(np.linalg.norm(rec.x_l - rec.x_ld))
+        if err > lim.max_load_error_m:
+            return (f"load error {err:.3f} m above the maximum {lim.max_load_error_m:g} m "
+                    f"at t = {t:.3f} s")
+        if lim.geofence_min is not None and lim.geofence_max is not None:
+            lo, hi = np.array(lim.geofence_min), np.array(lim.geofence_max)
+            bodies = [("load", m.x_l)] if m.x_l is not None else []
+            bodies += [(f"vehicle {i}", x) for i, x in enumerate(m.x_quads)]
+            for name, x in bodies:
+                if np.any(x < lo) or np.any(x > hi):
+                    return (f"{name}: position [{x[0]:.2f}, {x[1]:.2f}, {x[2]:.2f}] m outside "
+                            f"the geofence at t = {t:.3f} s")
+        return None

@@ -1,0 +1,96 @@
+"""The in-process closed loop of ``cooplift sim``: the control cycle on the plant.
+
+The controller runs every ``control_period`` (held command), the plant (physics
+plus the emulated PX4 rate loops) at its own step; the only transport is a
+function call. Everything the cycle does is ``gcs.runner.cycle`` (shared with
+``fly``); this file only gathers measurements from the plant and applies setpoints.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim_bridge.physics import NonFiniteStateError, SlackCableError
+
+from .clock import Clock
+from .cycle import ControlCycle, Measurement, Setpoints
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """duration_s: s of simulated time. control_rate_hz: controller rate.
+    ideal_thrust: apply thrust vectors directly (the paper's Fig. 3) instead of
+    body rates + normalized thrust through the rate loop."""
+
+    duration_s: float
+    control_rate_hz: float
+    ideal_thrust: bool = False
+
+
+@dataclass(frozen=True)
+class SimResult:
+    completed: bool
+    abort_reason: str | None
+    sim_seconds: float
+    wall_seconds: float
+    cycles: int
+
+
+def measure(plant: object) -> Measurement:
+    """The plant's true state as a Measurement (perfect sensing in ``sim``)."""
+    state = plant.state
+    has_load = plant.physics.has_load
+    return Measurement(
+        t=plant.time,
+        x_quads=plant.quad_positions(),
+        v_quads=plant.quad_velocities(),
+        quat=np.asarray(state.quat),
+        omega=np.asarray(state.omega),
+        x_l=np.asarray(state.x_l) if has_load else None,
+        v_l=np.asarray(state.v_l) if has_load else None,
+        tensions=plant.tensions if has_load else None,
+    )
+
+
+def apply(plant: object, sp: Setpoints, ideal_thrust: bool) -> None:
+    for i in range(plant.n):
+        if ideal_thrust:
+            # the force on quad i is minus the commanded T_Qi r_Qi
+            plant.set_thrust_vector(i, -sp.thrust_vectors[i])
+        else:
+            plant.set_rate_setpoint(i, sp.body_rates[i], float(sp.thrust_normalized[i]))
+
+
+def run_closed_loop(plant: object, cycle: ControlCycle, settings: LoopSettings, clock: Clock,
+                    progress: Callable[[float], None] | None = None) -> SimResult:
+    """Run until ``duration_s`` or an abort (slack cable, a broken limit)."""
+    dt = plant.physics.dt
+    steps = int(round(1.0 / (settings.control_rate_hz * dt)))
+    if steps < 1 or abs(steps * dt * settings.control_rate_hz - 1.0) > 1e-9:
+        raise ValueError("control_rate_hz: the physics step must divide the control period")
+    n_cycles = int(round(settings.duration_s * settings.control_rate_hz))
+    start = clock.now()
+    abort: str | None = None
+    done = 0
+    for _ in range(n_cycles):
+        result = cycle.step(measure(plant))
+        if result.abort is not None:
+            abort = result.abort
+            break
+        apply(plant, result.setpoints, settings.ideal_thrust)
+        try:
+            plant.advance(steps)
+        except SlackCableError as exc:
+            abort = str(exc)
+            break
+        except NonFiniteStateError as exc:
+            abort = f"simulation diverged: {exc}"
+            break
+        done += 1
+        if progress is not None:
+            progress(plant.time)
+    return SimResult(completed=abort is None, abort_reason=abort, sim_seconds=plant.time,
+                     wall_seconds=clock.now() - start, cycles=done)

@@ -1,0 +1,113 @@
+"""``cooplift sim`` end to end: views -> plant + cycle -> closed loop -> outputs.
+
+Writes ``timeseries.csv`` (flushed row by row), ``metrics.json`` and the plots
+into the output directory. The views are built by the command line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from gcs.link.thrust_model import ThrustModel
+from gcs.trajectory import Trajectory
+from sim_bridge.autopilot.rate_loop import RateLoopParams
+from sim_bridge.physics import FreeState, PhysicsParams, SystemState
+from sim_bridge.plant import Plant
+
+from .clock import Clock, WallClock
+from .cycle import ControlCycle
+from .metrics import compute_metrics, write_metrics
+from .monitor import SafetyLimits, SafetyMonitor
+from .recorder import Recorder
+from .sim import LoopSettings, SimResult, run_closed_loop
+
+IDEAL_THRUST_KIND = "cooperative-ideal-thrust"
+# Runs shorter than this (wall time) get no progress bar.
+PROGRESS_AFTER_S = 1.0
+
+
+@dataclass(frozen=True)
+class SimViews:
+    """Both views of one mission: the simulator's and the controller's."""
+
+    physics: PhysicsParams
+    rate_loops: Sequence[RateLoopParams]
+    initial_state: SystemState | FreeState
+    controller: Any  # gcs.control controller: compute(ControllerState) -> ControlOutput
+    trajectory: Trajectory
+    thrust_models: Sequence[ThrustModel]
+    limits: SafetyLimits | None
+
+
+@dataclass(frozen=True)
+class SimOutcome:
+    result: SimResult
+    metrics: dict[str, Any]
+    recorder: Recorder
+    out_dir: Path | None
+
+
+def _progress_bar(duration_s: float, clock: Clock) -> tuple[Callable[[float], None],
+                                                             Callable[[], None]]:
+    """A rich progress bar that appears only once the run has taken a second."""
+    import sys
+
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    start = clock.now()
+    state: dict[str, Any] = {"bar": None, "task": None}
+    if not sys.stderr.isatty():
+        return (lambda _t: None), (lambda: None)
+
+    def update(t: float) -> None:
+        if state["bar"] is None:
+            if clock.now() - start < PROGRESS_AFTER_S:
+                return
+            bar = Progress(TextColumn("sim"), BarColumn(), TextColumn("{task.completed:.1f} s"),
+                           TimeRemainingColumn(), transient=True)
+            bar.start()
+            state["bar"], state["task"] = bar, bar.add_task("sim", total=duration_s)
+        state["bar"].update(state["task"], completed=t)
+
+    def close() -> None:
+        if state["bar"] is not None:
+            state["bar"].stop()
+
+    return update, close
+
+
+def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = True,
+             show_progress: bool = False, clock: Clock | None = None) -> SimOutcome:
+    """Run the mission's closed loop; ``spec`` is the validated ``MissionSpec``."""
+    clock = clock or WallClock()
+    kind = spec.controller.kind
+    plant = Plant(views.physics, list(views.rate_loops), views.initial_state)
+    csv_path = out_dir / "timeseries.csv" if out_dir is not None else None
+    recorder = Recorder(plant.n, csv_path)
+    monitor = SafetyMonitor(views.limits) if views.limits is not None else None
+    cycle = ControlCycle(views.controller, views.trajectory, views.thrust_models, recorder,
+                         monitor)
+    settings = LoopSettings(duration_s=spec.duration_s,
+                            control_rate_hz=spec.simulation.control_rate_hz,
+                            ideal_thrust=kind == IDEAL_THRUST_KIND)
+    update, close = (_progress_bar(spec.duration_s, clock) if show_progress
+                     else ((lambda _t: None), (lambda: None)))
+    try:
+        result = run_closed_loop(plant, cycle, settings, clock, progress=update)
+    finally:
+        close()
+        recorder.close()
+    metrics = compute_metrics(recorder, controller=kind, mission=spec.name,
+                              sim_seconds=result.sim_seconds, wall_seconds=result.wall_seconds)
+    metrics["completed"] = result.completed
+    metrics["abort_reason"] = result.abort_reason
+    if out_dir is not None:
+        write_metrics(out_dir / "metrics.json", metrics)
+        if plots:
+            from .plots import write_plots
+
+            write_plots(recorder, out_dir, f"{spec.name} ({kind})")
+    return SimOutcome(result=result, metrics=metrics, recorder=recorder, out_dir=out_dir)
