@@ -30,7 +30,7 @@ def _advance(s, scal, qp, dt, has_load, tensions, modes, rows, mem, rate_sp, thr
              integrate, direct_cmd, steps):
     n = qp.shape[0]
     motor_cmd = np.zeros((n, 4))
-    work = np.empty((5, s.shape[0]))
+    work = np.empty((7, s.shape[0]))
     omega = np.empty(3)
     for k in range(steps):
         for i in range(n):
@@ -170,7 +170,8 @@ class Plant:
         out = np.empty_like(sim._s)
         tensions = np.empty(self.n)
         cmd = np.array(self.state.motor_thrust)  # rotors hold their thrust this instant
-        evaluate(sim._s, cmd, sim._scal, sim._qp, self.physics.has_load, out, tensions)
+        evaluate(sim._s, cmd, sim._scal, sim._qp, self.physics.has_load, out, tensions,
+                 np.empty((self.n, 3)))
         blocks = out[LOAD_WIDTH:].reshape(self.n, QUAD_WIDTH)
         if not self.physics.has_load:
             return blocks[:, 3:6].copy()

@@ -44,28 +44,13 @@ def state_width(n: int) -> int:
     return LOAD_WIDTH + QUAD_WIDTH * n
 
 
-@njit(cache=True)
-def solve3(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve a 3x3 system by the adjugate (M is symmetric positive definite here)."""
-    c00 = M[1, 1] * M[2, 2] - M[1, 2] * M[2, 1]
-    c01 = M[1, 2] * M[2, 0] - M[1, 0] * M[2, 2]
-    c02 = M[1, 0] * M[2, 1] - M[1, 1] * M[2, 0]
-    c10 = M[0, 2] * M[2, 1] - M[0, 1] * M[2, 2]
-    c11 = M[0, 0] * M[2, 2] - M[0, 2] * M[2, 0]
-    c12 = M[0, 1] * M[2, 0] - M[0, 0] * M[2, 1]
-    c20 = M[0, 1] * M[1, 2] - M[0, 2] * M[1, 1]
-    c21 = M[0, 2] * M[1, 0] - M[0, 0] * M[1, 2]
-    c22 = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
-    det = M[0, 0] * c00 + M[0, 1] * c01 + M[0, 2] * c02
-    x = np.empty(3)
-    x[0] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det
-    x[1] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det
-    x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det
-    return x
+def scratch(n: int) -> np.ndarray:
+    """Work space for ``rk4_step``: four stages, a trial state, tensions, forces."""
+    return np.empty((7, state_width(n)))
 
 
 @njit(cache=True)
-def reduced_accelerations(q, dq, F_quads, F_load, m_l, m_q, l):
+def reduced_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, a_l, ddq, T):
     """Reduced model (3) generalised to arbitrary external forces.
 
     With ``F_i`` the non-cable force on quad i (thrust ``-T_Qi r_i``, weight, drag)
@@ -74,88 +59,97 @@ def reduced_accelerations(q, dq, F_quads, F_load, m_l, m_q, l):
     ``M_q = m_l I + sum_i m_i q_i q_i^T``; for thrust plus gravity this is exactly
     (3)'s ``M_q (a_l - g e3) = -sum_i alpha_i q_i``. The tension follows from quad
     i's equation along its cable, ``T_i = m_i (q_i.a_l + l_i |dq_i|^2) - q_i.F_i``,
-    and ``q_i'' = (a_l - a_i)/l_i``.
+    and ``q_i'' = (a_l - a_i)/l_i`` with ``a_i = (F_i + T_i q_i)/m_i``.
 
-    Returns (a_l (3,), a_quads (n, 3), ddq (n, 3), tensions (n,)).
+    Writes a_l (3,), ddq (n, 3) and the tensions T (n,) in place (scalar code: no
+    temporaries, this runs four times per step).
     """
     n = q.shape[0]
-    M = np.zeros((3, 3))
-    rhs = np.empty(3)
-    for k in range(3):
-        M[k, k] = m_l
-        rhs[k] = F_load[k]
+    m00, m01, m02, m11, m12, m22 = m_l, 0.0, 0.0, m_l, 0.0, m_l
+    r0, r1, r2 = F_load[0], F_load[1], F_load[2]
     for i in range(n):
-        w2 = dq[i, 0] ** 2 + dq[i, 1] ** 2 + dq[i, 2] ** 2
-        qF = q[i, 0] * F_quads[i, 0] + q[i, 1] * F_quads[i, 1] + q[i, 2] * F_quads[i, 2]
-        s = qF - m_q[i] * l[i] * w2
-        for a in range(3):
-            rhs[a] += s * q[i, a]
-            for b in range(3):
-                M[a, b] += m_q[i] * q[i, a] * q[i, b]
-    a_l = solve3(M, rhs)
-    a_q = np.empty((n, 3))
-    ddq = np.empty((n, 3))
-    T = np.empty(n)
+        q0, q1, q2 = q[i, 0], q[i, 1], q[i, 2]
+        w2 = dq[i, 0] * dq[i, 0] + dq[i, 1] * dq[i, 1] + dq[i, 2] * dq[i, 2]
+        c = q0 * F_quads[i, 0] + q1 * F_quads[i, 1] + q2 * F_quads[i, 2] - m_q[i] * l[i] * w2
+        r0 += c * q0
+        r1 += c * q1
+        r2 += c * q2
+        m = m_q[i]
+        m00 += m * q0 * q0
+        m01 += m * q0 * q1
+        m02 += m * q0 * q2
+        m11 += m * q1 * q1
+        m12 += m * q1 * q2
+        m22 += m * q2 * q2
+    # M_q is symmetric positive definite: solve by its adjugate.
+    c00 = m11 * m22 - m12 * m12
+    c01 = m12 * m02 - m01 * m22
+    c02 = m01 * m12 - m11 * m02
+    c11 = m00 * m22 - m02 * m02
+    c12 = m01 * m02 - m00 * m12
+    c22 = m00 * m11 - m01 * m01
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    a_l[0] = (c00 * r0 + c01 * r1 + c02 * r2) / det
+    a_l[1] = (c01 * r0 + c11 * r1 + c12 * r2) / det
+    a_l[2] = (c02 * r0 + c12 * r1 + c22 * r2) / det
     for i in range(n):
-        w2 = dq[i, 0] ** 2 + dq[i, 1] ** 2 + dq[i, 2] ** 2
-        qa = q[i, 0] * a_l[0] + q[i, 1] * a_l[1] + q[i, 2] * a_l[2]
-        qF = q[i, 0] * F_quads[i, 0] + q[i, 1] * F_quads[i, 1] + q[i, 2] * F_quads[i, 2]
+        q0, q1, q2 = q[i, 0], q[i, 1], q[i, 2]
+        w2 = dq[i, 0] * dq[i, 0] + dq[i, 1] * dq[i, 1] + dq[i, 2] * dq[i, 2]
+        qa = q0 * a_l[0] + q1 * a_l[1] + q2 * a_l[2]
+        qF = q0 * F_quads[i, 0] + q1 * F_quads[i, 1] + q2 * F_quads[i, 2]
         T[i] = m_q[i] * (qa + l[i] * w2) - qF
         for a in range(3):
-            a_q[i, a] = (F_quads[i, a] + T[i] * q[i, a]) / m_q[i]
-            ddq[i, a] = (a_l[a] - a_q[i, a]) / l[i]
-    return a_l, a_q, ddq, T
+            a_qa = (F_quads[i, a] + T[i] * q[i, a]) / m_q[i]
+            ddq[i, a] = (a_l[a] - a_qa) / l[i]
 
 
 @njit(cache=True)
 def body_z_axis(quat):
     """Third column of R(quat): the body z axis r = R e3 in NED."""
     w, x, y, z = quat[0], quat[1], quat[2], quat[3]
-    r = np.empty(3)
-    r[0] = 2.0 * (x * z + w * y)
-    r[1] = 2.0 * (y * z - w * x)
-    r[2] = 1.0 - 2.0 * (x * x + y * y)
-    return r
+    return 2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)
 
 
 @njit(cache=True)
 def rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out):
     """Rotational and motor part of quad i's derivative (its block starts at ``b``).
 
-    Writes quat', omega' and f' into ``out``; returns (body z axis r_i in NED,
-    collective thrust T_Qi) from the actual rotor thrusts, ``[T, tau] = B f``.
+    Writes quat', omega' and f' into ``out``; returns the body z axis r_i in NED
+    and the collective thrust T_Qi of the actual rotor thrusts, ``[T, tau] = B f``.
     """
-    wrench = np.zeros(4)
-    for r in range(4):
-        for c in range(4):
-            wrench[r] += qp[i, _A0 + 4 * r + c] * s[b + OFF_F + c]
-    quat = s[b + OFF_QUAT : b + OFF_QUAT + 4]
-    rz = body_z_axis(quat)
+    f0, f1, f2, f3 = s[b + OFF_F], s[b + OFF_F + 1], s[b + OFF_F + 2], s[b + OFF_F + 3]
+    A = _A0
+    thrust = qp[i, A] * f0 + qp[i, A + 1] * f1 + qp[i, A + 2] * f2 + qp[i, A + 3] * f3
+    tx = qp[i, A + 4] * f0 + qp[i, A + 5] * f1 + qp[i, A + 6] * f2 + qp[i, A + 7] * f3
+    ty = qp[i, A + 8] * f0 + qp[i, A + 9] * f1 + qp[i, A + 10] * f2 + qp[i, A + 11] * f3
+    tz = qp[i, A + 12] * f0 + qp[i, A + 13] * f1 + qp[i, A + 14] * f2 + qp[i, A + 15] * f3
+    o = b + OFF_QUAT
+    qw, qx, qy, qz = s[o], s[o + 1], s[o + 2], s[o + 3]
+    rz0 = 2.0 * (qx * qz + qw * qy)
+    rz1 = 2.0 * (qy * qz - qw * qx)
+    rz2 = 1.0 - 2.0 * (qx * qx + qy * qy)
     # Attitude: quat' = 1/2 quat (x) (0, omega); J omega' = tau - omega x J omega.
     w0, w1, w2 = s[b + OFF_OMEGA], s[b + OFF_OMEGA + 1], s[b + OFF_OMEGA + 2]
-    qw, qx, qy, qz = quat[0], quat[1], quat[2], quat[3]
-    out[b + OFF_QUAT + 0] = 0.5 * (-qx * w0 - qy * w1 - qz * w2)
-    out[b + OFF_QUAT + 1] = 0.5 * (qw * w0 + qy * w2 - qz * w1)
-    out[b + OFF_QUAT + 2] = 0.5 * (qw * w1 + qz * w0 - qx * w2)
-    out[b + OFF_QUAT + 3] = 0.5 * (qw * w2 + qx * w1 - qy * w0)
-    Jw = np.zeros(3)
-    for r in range(3):
-        Jw[r] = qp[i, _J0 + 3 * r] * w0 + qp[i, _J0 + 3 * r + 1] * w1 + qp[i, _J0 + 3 * r + 2] * w2
-    net = np.empty(3)
-    net[0] = wrench[1] - (w1 * Jw[2] - w2 * Jw[1])
-    net[1] = wrench[2] - (w2 * Jw[0] - w0 * Jw[2])
-    net[2] = wrench[3] - (w0 * Jw[1] - w1 * Jw[0])
-    for r in range(3):
-        out[b + OFF_OMEGA + r] = (
-            qp[i, _JINV0 + 3 * r] * net[0]
-            + qp[i, _JINV0 + 3 * r + 1] * net[1]
-            + qp[i, _JINV0 + 3 * r + 2] * net[2]
-        )
+    out[o] = 0.5 * (-qx * w0 - qy * w1 - qz * w2)
+    out[o + 1] = 0.5 * (qw * w0 + qy * w2 - qz * w1)
+    out[o + 2] = 0.5 * (qw * w1 + qz * w0 - qx * w2)
+    out[o + 3] = 0.5 * (qw * w2 + qx * w1 - qy * w0)
+    J = _J0
+    Jw0 = qp[i, J] * w0 + qp[i, J + 1] * w1 + qp[i, J + 2] * w2
+    Jw1 = qp[i, J + 3] * w0 + qp[i, J + 4] * w1 + qp[i, J + 5] * w2
+    Jw2 = qp[i, J + 6] * w0 + qp[i, J + 7] * w1 + qp[i, J + 8] * w2
+    n0 = tx - (w1 * Jw2 - w2 * Jw1)
+    n1 = ty - (w2 * Jw0 - w0 * Jw2)
+    n2 = tz - (w0 * Jw1 - w1 * Jw0)
+    K = _JINV0
+    out[b + OFF_OMEGA] = qp[i, K] * n0 + qp[i, K + 1] * n1 + qp[i, K + 2] * n2
+    out[b + OFF_OMEGA + 1] = qp[i, K + 3] * n0 + qp[i, K + 4] * n1 + qp[i, K + 5] * n2
+    out[b + OFF_OMEGA + 2] = qp[i, K + 6] * n0 + qp[i, K + 7] * n1 + qp[i, K + 8] * n2
     # Motors: first-order lag towards the command clipped to the rotor's range.
     for k in range(4):
         cmd = min(max(motor_cmd[i, k], qp[i, _FMIN0 + k]), qp[i, _FMAX0 + k])
         out[b + OFF_F + k] = (cmd - s[b + OFF_F + k]) / qp[i, Q_MOTOR_TAU]
-    return rz, wrench[0]
+    return rz0, rz1, rz2, thrust
 
 
 @njit(cache=True)
@@ -169,12 +163,14 @@ def derivative_free(s, motor_cmd, scal, qp, out, tensions):
     for i in range(n):
         b = LOAD_WIDTH + QUAD_WIDTH * i
         tensions[i] = 0.0
-        rz, thrust = rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out)
+        rz0, rz1, rz2, thrust = rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out)
+        c = qp[i, Q_DRAG]
+        m = qp[i, Q_MASS]
         for a in range(3):
-            drag = -qp[i, Q_DRAG] * (s[b + OFF_DQ + a] - scal[_W0 + a])
             out[b + OFF_Q + a] = s[b + OFF_DQ + a]
-            out[b + OFF_DQ + a] = (-thrust * rz[a] + drag) / qp[i, Q_MASS]
-        out[b + OFF_DQ + 2] += g
+        out[b + OFF_DQ] = (-thrust * rz0 - c * (s[b + OFF_DQ] - scal[_W0])) / m
+        out[b + OFF_DQ + 1] = (-thrust * rz1 - c * (s[b + OFF_DQ + 1] - scal[_W0 + 1])) / m
+        out[b + OFF_DQ + 2] = (-thrust * rz2 - c * (s[b + OFF_DQ + 2] - scal[_W0 + 2])) / m + g
 
 
 @njit(cache=True)
@@ -192,46 +188,37 @@ def ground_contact(s, n):
 
 
 @njit(cache=True)
-def derivative(s, motor_cmd, scal, qp, out, tensions):
+def derivative(s, motor_cmd, scal, qp, out, tensions, F):
     """ds/dt for the flat state ``s`` with motor thrust commands held (N per motor).
 
-    Writes the derivative into ``out`` and the cable tensions into ``tensions``.
+    Writes the derivative into ``out`` and the cable tensions into ``tensions``;
+    ``F`` (n, 3) is scratch for the non-cable forces on the quads.
     """
     n = qp.shape[0]
     m_l = scal[S_LOAD_MASS]
     g = scal[S_GRAVITY]
     c_l = scal[S_LOAD_DRAG]
-    q = np.empty((n, 3))
-    dq = np.empty((n, 3))
-    F = np.empty((n, 3))
-    m_q = np.empty(n)
-    l = np.empty(n)
-    F_l = np.empty(3)
-    for a in range(3):
-        F_l[a] = -c_l * (s[3 + a] - scal[_W0 + a])
-    F_l[2] += m_l * g
+    blocks = s[LOAD_WIDTH:].reshape((n, QUAD_WIDTH))
+    d_blocks = out[LOAD_WIDTH:].reshape((n, QUAD_WIDTH))
+    q = blocks[:, OFF_Q : OFF_Q + 3]
+    dq = blocks[:, OFF_DQ : OFF_DQ + 3]
     for i in range(n):
         b = LOAD_WIDTH + QUAD_WIDTH * i
-        m_q[i] = qp[i, Q_MASS]
-        l[i] = qp[i, Q_CABLE]
-        for a in range(3):
-            q[i, a] = s[b + OFF_Q + a]
-            dq[i, a] = s[b + OFF_DQ + a]
-        rz, thrust = rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out)
-        for a in range(3):
-            v_qa = s[3 + a] - l[i] * dq[i, a]
-            F[i, a] = -thrust * rz[a] - qp[i, Q_DRAG] * (v_qa - scal[_W0 + a])
-        F[i, 2] += m_q[i] * g
-    a_l, _a_q, ddq, T = reduced_accelerations(q, dq, F, F_l, m_l, m_q, l)
-    for a in range(3):
-        out[a] = s[3 + a]
-        out[3 + a] = a_l[a]
-    for i in range(n):
-        b = LOAD_WIDTH + QUAD_WIDTH * i
-        tensions[i] = T[i]
+        rz0, rz1, rz2, thrust = rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out)
+        c = qp[i, Q_DRAG]
+        l_i = qp[i, Q_CABLE]
+        F[i, 0] = -thrust * rz0 - c * (s[3] - l_i * dq[i, 0] - scal[_W0])
+        F[i, 1] = -thrust * rz1 - c * (s[4] - l_i * dq[i, 1] - scal[_W0 + 1])
+        F[i, 2] = -thrust * rz2 - c * (s[5] - l_i * dq[i, 2] - scal[_W0 + 2]) + qp[i, Q_MASS] * g
         for a in range(3):
             out[b + OFF_Q + a] = dq[i, a]
-            out[b + OFF_DQ + a] = ddq[i, a]
+    F_l0 = -c_l * (s[3] - scal[_W0])
+    F_l1 = -c_l * (s[4] - scal[_W0 + 1])
+    F_l2 = -c_l * (s[5] - scal[_W0 + 2]) + m_l * g
+    for a in range(3):
+        out[a] = s[3 + a]
+    reduced_accelerations(q, dq, F, (F_l0, F_l1, F_l2), m_l, qp[:, Q_MASS], qp[:, Q_CABLE],
+                          out[3:6], d_blocks[:, OFF_DQ : OFF_DQ + 3], tensions)
 
 
 @njit(cache=True)
@@ -254,9 +241,10 @@ def project_to_manifold(s, n, has_load):
 
 
 @njit(cache=True)
-def evaluate(s, motor_cmd, scal, qp, has_load, out, tensions):
+def evaluate(s, motor_cmd, scal, qp, has_load, out, tensions, F):
+    """The derivative of whichever model the params describe (``F``: (n, 3) scratch)."""
     if has_load:
-        derivative(s, motor_cmd, scal, qp, out, tensions)
+        derivative(s, motor_cmd, scal, qp, out, tensions, F)
     else:
         derivative_free(s, motor_cmd, scal, qp, out, tensions)
 
@@ -265,27 +253,28 @@ def evaluate(s, motor_cmd, scal, qp, has_load, out, tensions):
 def rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work):
     """One RK4 step of length dt in place; ``tensions`` gets the values at the step's start.
 
-    ``work`` is scratch space of shape (5, len(s)). Returns -1 after a step, or,
+    ``work`` is scratch space of shape (7, len(s)) (``scratch(n)``). Returns -1 after a step, or,
     without stepping, the index of the first cable whose tension is negative at
     the step's start.
     """
     n = qp.shape[0]
     w = s.shape[0]
     k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
-    t_stage = np.empty(n)
-    evaluate(s, motor_cmd, scal, qp, has_load, k1, tensions)
+    t_stage = work[5, :n]
+    F = work[6, : 3 * n].reshape((n, 3))
+    evaluate(s, motor_cmd, scal, qp, has_load, k1, tensions, F)
     for i in range(n):
         if tensions[i] < 0.0:
             return i  # the taut model no longer holds: do not step
     for j in range(w):
         tmp[j] = s[j] + 0.5 * dt * k1[j]
-    evaluate(tmp, motor_cmd, scal, qp, has_load, k2, t_stage)
+    evaluate(tmp, motor_cmd, scal, qp, has_load, k2, t_stage, F)
     for j in range(w):
         tmp[j] = s[j] + 0.5 * dt * k2[j]
-    evaluate(tmp, motor_cmd, scal, qp, has_load, k3, t_stage)
+    evaluate(tmp, motor_cmd, scal, qp, has_load, k3, t_stage, F)
     for j in range(w):
         tmp[j] = s[j] + dt * k3[j]
-    evaluate(tmp, motor_cmd, scal, qp, has_load, k4, t_stage)
+    evaluate(tmp, motor_cmd, scal, qp, has_load, k4, t_stage, F)
     for j in range(w):
         s[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
     project_to_manifold(s, n, has_load)
@@ -300,7 +289,7 @@ def advance(s, motor_cmd, scal, qp, dt, steps, has_load, tensions):
 
     Returns (steps taken, slack cable index or -1).
     """
-    work = np.empty((5, s.shape[0]))
+    work = np.empty((7, s.shape[0]))
     for k in range(steps):
         slack = rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work)
         if slack >= 0:

@@ -105,7 +105,7 @@ class CoupledSimulator:
     def _refresh_tensions(self, motor_commands: np.ndarray) -> None:
         out = np.empty(state_width(self.n))
         evaluate(self._s, motor_commands, self._scal, self._qp, self.params.has_load, out,
-                 self._tensions)
+                 self._tensions, np.empty((self.n, 3)))
 
     def energy(self) -> float:
         """Kinetic + potential energy of all bodies (J), potential from NED altitude."""

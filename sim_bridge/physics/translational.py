@@ -66,6 +66,7 @@ def translational_accelerations(
     dq = (v_load[None, :] - v_quads) / cable_lengths[:, None]
     F_quads = thrust_forces + np.outer(m_quads, [0.0, 0.0, gravity])
     F_load = np.array([0.0, 0.0, m_load * gravity])
-    a_l, a_q, _ddq, T = reduced_accelerations(q, dq, F_quads, F_load, float(m_load), m_quads,
-                                              cable_lengths)
-    return a_l, a_q, T
+    a_l, ddq, T = np.empty(3), np.empty((n, 3)), np.empty(n)
+    reduced_accelerations(q, dq, F_quads, F_load, float(m_load), m_quads, cable_lengths,
+                          a_l, ddq, T)
+    return a_l, a_l[None, :] - cable_lengths[:, None] * ddq, T

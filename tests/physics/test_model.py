@@ -93,7 +93,8 @@ def test_full_kernel_derivative_matches_reference(n, rng):
     out = np.empty_like(sim.state_vector)
     tensions = np.empty(n)
     scal, qp = params.packed()
-    evaluate(state.to_vector(), state.motor_thrust, scal, qp, True, out, tensions)
+    evaluate(state.to_vector(), state.motor_thrust, scal, qp, True, out, tensions,
+             np.empty((n, 3)))
     L = params.cable_lengths
     x_q, v_q = state.quad_positions(L), state.quad_velocities(L)
     F_quads = np.empty((n, 3))
