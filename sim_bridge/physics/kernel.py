@@ -104,13 +104,6 @@ def reduced_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, a_l, ddq, T):
 
 
 @njit(cache=True)
-def body_z_axis(quat):
-    """Third column of R(quat): the body z axis r = R e3 in NED."""
-    w, x, y, z = quat[0], quat[1], quat[2], quat[3]
-    return 2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)
-
-
-@njit(cache=True)
 def rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out):
     """Rotational and motor part of quad i's derivative (its block starts at ``b``).
 
