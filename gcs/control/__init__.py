@@ -6,6 +6,8 @@
 
 from __future__ import annotations
 
+from .controller import Controller
+from .cooperative import SingularReferenceError
 from .output import ControlOutput, LyapunovValues, Reference
 from .params import (
     KINDS,
@@ -19,16 +21,15 @@ from .params import (
 from .state import ControllerState, quat_to_rotation
 
 
-def make_controller(config: ControllerConfig, trajectory: object) -> Controller:  # noqa: F821
+def make_controller(config: ControllerConfig, trajectory: object) -> Controller:
     """Build the controller of ``config.kind`` tracking ``trajectory`` (a ``jet(t)``)."""
-    from .controller import Controller
-
     return Controller(config, trajectory)
 
 
 __all__ = [
     "KINDS",
     "ControlOutput",
+    "Controller",
     "ControllerConfig",
     "ControllerState",
     "CooperativeGains",
@@ -37,6 +38,7 @@ __all__ = [
     "LoadModel",
     "LyapunovValues",
     "Reference",
+    "SingularReferenceError",
     "VehicleModel",
     "make_controller",
     "quat_to_rotation",

@@ -230,9 +230,12 @@ class ControllerConfig:
     is used; give beta = (0,)). control_rate_hz: Hz, rate at which ``compute`` is
     called (filters and the command hold). prediction_horizon_s: s, evaluate the
     control law on the state predicted this far ahead (0: no prediction).
-    r_star_derivative: 'analytic' (differentiated along the closed-loop model) or
-    'filtered' (dirty derivative, the paper's option). filter_time_constant_s: s,
-    time constant of that filter. inner_loop_law: 'cascade' (omega = k_Q r x r* +
+    r_star_derivative: derivative of the desired thrust direction r*: 'analytic'
+    (differentiated along the closed-loop model) or 'filtered' (dirty derivative,
+    the paper's option, section 4). cable_direction_derivative: the same choice for
+    q_id' and q_id'' (the prototype's 63 mm case; 'filtered' with the inner loop is
+    unstable at the suggested gains, see docs/controller.md). filter_time_constant_s:
+    s, time constant of those filters. inner_loop_law: 'cascade' (omega = k_Q r x r* +
     r* x r*') or 'backstepping' (adds the cross term of Theorem 5, re-derived).
     gravity: m/s^2 (+z in NED).
     """
@@ -245,6 +248,7 @@ class ControllerConfig:
     control_rate_hz: float
     prediction_horizon_s: float = 0.0
     r_star_derivative: DerivativeMode = "analytic"
+    cable_direction_derivative: DerivativeMode = "analytic"
     filter_time_constant_s: float = 0.02
     inner_loop_law: InnerLoopLaw = "cascade"
     gravity: float = 9.80665
@@ -269,8 +273,8 @@ class ControllerConfig:
             for i, v in enumerate(vehicles):
                 if v.cable_length is None:
                     raise ValueError(f"vehicles[{i}].cable_length: required with a load")
-        if self.kind == "single-slung-load" and n != 1:
-            raise ValueError(f"vehicles: kind 'single-slung-load' needs exactly 1, got {n}")
+        if self.kind in ("single-slung-load", "free-flying-quad") and n != 1:
+            raise ValueError(f"vehicles: kind {self.kind!r} needs exactly 1, got {n}")
         want = FreeFlyingGains if self.kind in ("free-flying", "free-flying-quad") else \
             CooperativeGains
         if not isinstance(self.gains, want):
@@ -287,6 +291,9 @@ class ControllerConfig:
         if self.r_star_derivative not in ("analytic", "filtered"):
             raise ValueError("r_star_derivative: expected 'analytic' or 'filtered', "
                              f"got {self.r_star_derivative!r}")
+        if self.cable_direction_derivative not in ("analytic", "filtered"):
+            raise ValueError("cable_direction_derivative: expected 'analytic' or 'filtered', "
+                             f"got {self.cable_direction_derivative!r}")
         object.__setattr__(self, "filter_time_constant_s",
                            _positive("filter_time_constant_s", self.filter_time_constant_s))
         if self.inner_loop_law not in ("cascade", "backstepping"):

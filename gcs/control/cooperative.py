@@ -1,0 +1,124 @@
+"""Cooperative controller (Theorems 4 and 5) around the compiled outer loop."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gcs.flatness.frame import tension_ratios
+
+from .cooperative_law import D_VCABLE, D_VLOAD, outer_loop
+from .filters import DirtyDerivative, tangent
+from .inner_loop import backstepping_rates, rate_law, thrust_direction
+from .output import ControlOutput, LyapunovValues, Reference
+from .params import ControllerConfig, CooperativeGains
+from .state import ControllerState
+
+
+class SingularReferenceError(ValueError):
+    """The commanded total tension left the flat map's domain (Assumption 1)."""
+
+
+class CooperativeLaw:
+    """kinds 'cooperative', 'cooperative-ideal-thrust' and 'single-slung-load' (n = 1)."""
+
+    def __init__(self, config: ControllerConfig, trajectory: object) -> None:
+        gains = config.gains
+        assert isinstance(gains, CooperativeGains)
+        assert config.load is not None
+        self.config = config
+        self.traj = trajectory
+        self.gains = gains
+        n = config.n
+        sch = config.schedule
+        beta = np.asarray(sch.beta, dtype=float)
+        az = np.asarray(sch.cable_azimuths(), dtype=float)
+        self.cb, self.sb = np.cos(beta), np.sin(beta)
+        self.ca, self.sa = np.cos(az), np.sin(az)
+        self.c = tension_ratios(sch.beta, sch.cable_azimuths())
+        self.m_l = float(config.load.mass)
+        self.mQ = np.array([v.mass for v in config.vehicles], dtype=float)
+        self.l = np.array([v.cable_length for v in config.vehicles], dtype=float)
+        self.psi0 = np.asarray(sch.yaw, dtype=float)
+        self.psi_rate = np.asarray(sch.yaw_rates(), dtype=float)
+        self.ideal = config.kind == "cooperative-ideal-thrust"
+        self.analytic = config.cable_direction_derivative == "analytic"
+        self.analytic_r = config.r_star_derivative == "analytic"
+        self._f = np.zeros((n, 2, 3))
+        self._qd = np.zeros((n, 4, 3))
+        self._Td = np.zeros((n, 4))
+        self._ew = np.zeros((n, 3))
+        self._diag = np.zeros(2)
+        self._qd_ext = np.zeros((n, 3, 3))
+        self._rstar = np.zeros((n, 3))
+        self._rsdot = np.zeros((n, 3))
+        self._Tstar = np.zeros(n)
+        self._rates = np.zeros((n, 3))
+        self._thrust = np.zeros(n)
+        self._w_extra = np.zeros((n, 3))
+        tau_f = config.filter_time_constant_s
+        self._filters = [DirtyDerivative(tau_f) for _ in range(3)]
+
+    def reset(self) -> None:
+        for flt in self._filters:
+            flt.reset()
+
+    def _outer(self, X: np.ndarray, st: ControllerState, analytic: bool,
+               need_fdot: bool) -> None:
+        g = self.gains
+        try:
+            outer_loop(X, st.x_l, st.v_l, st.q, st.dq, self.m_l, self.mQ, self.l,
+                       self.config.gravity, g.k_x, g.k_v, g.k_q, g.k_w, self.cb, self.sb,
+                       self.ca, self.sa, self.c, analytic, need_fdot, self._qd_ext, self._f,
+                       self._qd, self._Td, self._ew, self._diag)
+        except ZeroDivisionError:
+            raise SingularReferenceError(
+                f"t = {st.t:.3f} s: commanded total tension is zero or horizontal "
+                "(Assumption 1)") from None
+
+    def compute(self, st: ControllerState) -> ControlOutput:
+        if not st.has_load:
+            raise ValueError("state.x_l: the cooperative controller needs the load state")
+        t = st.t
+        X = self.traj.jet(t)
+        need_fdot = self.analytic and self.analytic_r and not self.ideal
+        if not self.analytic:  # the paper's option: filtered q_id', q_id''
+            self._outer(X, st, False, False)
+            qd0 = self._qd[:, 0].copy()
+            d1 = tangent(self._filters[0].update(qd0, t), qd0)
+            self._qd_ext[:, 1] = d1
+            self._qd_ext[:, 2] = self._filters[1].update(d1, t)
+        self._outer(X, st, self.analytic, need_fdot)
+        f = self._f
+        if not np.all(np.isfinite(f[:, 0])):
+            raise SingularReferenceError(f"t = {t:.3f} s: thrust map not finite "
+                                         "(total tension outside Assumption 1)")
+        thrust_direction(f, self._rstar, self._rsdot, self._Tstar)
+        if not self.analytic_r and not self.ideal:
+            self._rsdot[:] = tangent(self._filters[2].update(self._rstar.copy(), t),
+                                     self._rstar)
+        if self.config.inner_loop_law == "backstepping" and not self.ideal:
+            self._w_extra = backstepping_rates(st.q, self._ew, st.R, self._Tstar, self.m_l,
+                                               self.mQ, self.l, self.gains.inner_weight)
+        W = rate_law(st.R, self._rstar, self._rsdot, self._Tstar, self.gains.k_Q,
+                     self.gains.k_yaw, self.psi0 + self.psi_rate * t, self.psi_rate,
+                     self._w_extra, self._rates, self._thrust)
+        v_load = float(self._diag[D_VLOAD])
+        v_cable = float(self._diag[D_VCABLE])
+        if self.ideal:
+            v_inner = 0.0
+            thrust_n = self._Tstar.copy()
+        else:
+            v_inner = self.gains.inner_weight * W
+            thrust_n = self._thrust.copy()
+        qd0 = self._qd[:, 0].copy()
+        return ControlOutput(
+            body_rates=self._rates.copy(),
+            thrust_n=thrust_n,
+            thrust_vectors=f[:, 0].copy(),
+            lyapunov=LyapunovValues(v_load, v_cable, v_inner, v_load + v_cable + v_inner),
+            reference=Reference(X[0].copy(), X[1].copy(), X[0][None, :] - self.l[:, None] * qd0),
+            desired_tensions=self._Td[:, 0].copy(),
+            desired_cable_directions=qd0,
+            r_star=self._rstar.copy(),
+            t_eval=t,
+        )

@@ -1,0 +1,102 @@
+"""Free-flying controllers: the geometric position controller of one quadrotor
+(background section), and the section-4 baseline where each vehicle tracks its own
+flat-output position x_Qi,d, compensating only the share m_l g / n of the load weight.
+
+Per vehicle: x~ = x_Qd - x_Q, v~ = v_Qd - v_Q,
+f* = T* r* = m_Q (g e3 - x_Qd'' - k_x x~ - k_v v~) + w e3  (w = m_l g / n or 0),
+and along the nominal closed loop (x~'' = -k_x x~ - k_v v~):
+f*' = m_Q (-x_Qd''' - k_x v~ + k_v (k_x x~ + k_v v~)). Inner loop as the cooperative one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gcs.flatness.forward import FlatModel, forward
+
+from .filters import DirtyDerivative, tangent
+from .inner_loop import rate_law, thrust_direction
+from .output import ControlOutput, LyapunovValues, Reference
+from .params import ControllerConfig, FreeFlyingGains
+from .state import ControllerState
+
+E3 = np.array([0.0, 0.0, 1.0])
+
+
+class FreeFlyingLaw:
+    """kinds 'free-flying' (with a load, section 4) and 'free-flying-quad' (no load)."""
+
+    def __init__(self, config: ControllerConfig, trajectory: object) -> None:
+        gains = config.gains
+        assert isinstance(gains, FreeFlyingGains)
+        self.config = config
+        self.gains = gains
+        self.traj = trajectory
+        n = config.n
+        self.mQ = np.array([v.mass for v in config.vehicles], dtype=float)
+        sch = config.schedule
+        self.psi0 = np.asarray(sch.yaw, dtype=float)
+        self.psi_rate = np.asarray(sch.yaw_rates(), dtype=float)
+        self.with_load = config.load is not None
+        if self.with_load:
+            self.flat = FlatModel(config.load.mass, tuple(self.mQ),
+                                  tuple(v.cable_length for v in config.vehicles), sch.beta,
+                                  sch.cable_azimuths(), config.gravity)
+            self.weight_share = config.load.mass * config.gravity / n
+        else:
+            self.weight_share = 0.0
+        self.analytic = config.r_star_derivative == "analytic"
+        self._filter = DirtyDerivative(config.filter_time_constant_s)
+        self._f = np.zeros((n, 2, 3))
+        self._rstar = np.zeros((n, 3))
+        self._rsdot = np.zeros((n, 3))
+        self._Tstar = np.zeros(n)
+        self._rates = np.zeros((n, 3))
+        self._thrust = np.zeros(n)
+        self._w0 = np.zeros((n, 3))
+
+    def reset(self) -> None:
+        self._filter.reset()
+
+    def compute(self, st: ControllerState) -> ControlOutput:
+        t = st.t
+        X = self.traj.jet(t)
+        n = self.config.n
+        if self.with_load:
+            flat = forward(X, self.flat)
+            if flat.singular is not None:
+                raise ValueError(f"t = {t:.3f} s: reference outside the flat map: "
+                                 f"{flat.singular}")
+            xQd = flat.x_Q
+            Td = flat.T[:, 0].copy()
+            qd = flat.q[:, 0].copy()
+        else:
+            xQd = np.broadcast_to(X[:4], (n, 4, 3))
+            Td = np.zeros(n)
+            qd = np.zeros((n, 3))
+        g = self.gains
+        ex = xQd[:, 0] - st.x_Q
+        ev = xQd[:, 1] - st.v_Q
+        m = self.mQ[:, None]
+        self._f[:, 0] = m * (self.config.gravity * E3 - xQd[:, 2] - g.k_x * ex - g.k_v * ev)
+        self._f[:, 0, 2] += self.weight_share
+        self._f[:, 1] = m * (-xQd[:, 3] - g.k_x * ev + g.k_v * (g.k_x * ex + g.k_v * ev))
+        thrust_direction(self._f, self._rstar, self._rsdot, self._Tstar)
+        if not self.analytic:
+            self._rsdot[:] = tangent(self._filter.update(self._rstar.copy(), t), self._rstar)
+        W = rate_law(st.R, self._rstar, self._rsdot, self._Tstar, g.k_Q, g.k_yaw,
+                     self.psi0 + self.psi_rate * t, self.psi_rate, self._w0, self._rates,
+                     self._thrust)
+        v_pos = 0.5 * float(g.k_x * np.sum(ex * ex) + np.sum(ev * ev))
+        ref = Reference(X[0].copy(), X[1].copy(), xQd[:, 0].copy())
+        return ControlOutput(
+            body_rates=self._rates.copy(),
+            thrust_n=self._thrust.copy(),
+            thrust_vectors=self._f[:, 0].copy(),
+            lyapunov=LyapunovValues(v_pos, 0.0, W, v_pos + W),
+            reference=ref,
+            desired_tensions=Td,
+            desired_cable_directions=qd,
+            r_star=self._rstar.copy(),
+            t_eval=t,
+        )

@@ -1,0 +1,90 @@
+"""Inner loop (section 3.5): thrust vector -> collective thrust and body rates.
+
+Thrust (17): T_Qi = T*_Qi (r_Qi . r*_Qi). Thrust direction, re-derived from (20)
+(Theorem 5 mixes indices, paper-notes.md): with r' = w x r and
+w = k_Q r x r* + r* x r*' + w_e, the term W_r = 1 - r . r* (= |r~|^2 / 2) has
+W_r' = -k_Q |r x r*|^2 - w_e . (r x r*). w_e = 0 is the ``cascade`` law; the
+``backstepping`` law picks w_e to cancel the cable-loop cross term (see
+``backstepping_rates``). Body rates (FRD): r = R e3 and R' = R S(omega) give
+r' = R (omega x e3), so b = R^T r' yields omega_x = -b_y, omega_y = b_x; omega_z
+comes from the yaw law: psi' = psi_d' + k_yaw wrap(psi_d - psi), with the ZYX rate
+relation psi' = (sin(phi) omega_y + cos(phi) omega_z) / cos(theta).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def thrust_direction(f: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray,
+                     Tstar: np.ndarray) -> None:
+    """r*_i = f_i / |f_i|, r*_i' = Pi_r*(f_i') / |f_i|, T*_Qi = |f_i|; f (n, 2, 3)."""
+    for i in range(f.shape[0]):
+        T = math.sqrt(f[i, 0, 0] ** 2 + f[i, 0, 1] ** 2 + f[i, 0, 2] ** 2)
+        Tstar[i] = T
+        for m in range(3):
+            rstar[i, m] = f[i, 0, m] / T
+        s = rstar[i, 0] * f[i, 1, 0] + rstar[i, 1] * f[i, 1, 1] + rstar[i, 2] * f[i, 1, 2]
+        for m in range(3):
+            rsdot[i, m] = (f[i, 1, m] - s * rstar[i, m]) / T
+
+
+@njit(cache=True)
+def rate_law(R: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray, Tstar: np.ndarray,
+             k_Q: float, k_yaw: float, psi_d: np.ndarray, psi_rate: np.ndarray,
+             w_extra: np.ndarray, rates: np.ndarray, thrust: np.ndarray) -> float:
+    """Body rates (n, 3) FRD and thrust (n,) N; returns sum_i (1 - r_i . r*_i)."""
+    W = 0.0
+    for i in range(R.shape[0]):
+        r0 = R[i, 0, 2]
+        r1 = R[i, 1, 2]
+        r2 = R[i, 2, 2]
+        s0 = rstar[i, 0]
+        s1 = rstar[i, 1]
+        s2 = rstar[i, 2]
+        d0 = rsdot[i, 0]
+        d1 = rsdot[i, 1]
+        d2 = rsdot[i, 2]
+        cosang = r0 * s0 + r1 * s1 + r2 * s2
+        thrust[i] = Tstar[i] * cosang
+        W += 1.0 - cosang
+        w0 = k_Q * (r1 * s2 - r2 * s1) + (s1 * d2 - s2 * d1) + w_extra[i, 0]
+        w1 = k_Q * (r2 * s0 - r0 * s2) + (s2 * d0 - s0 * d2) + w_extra[i, 1]
+        w2 = k_Q * (r0 * s1 - r1 * s0) + (s0 * d1 - s1 * d0) + w_extra[i, 2]
+        rd0 = w1 * r2 - w2 * r1  # r' = w x r
+        rd1 = w2 * r0 - w0 * r2
+        rd2 = w0 * r1 - w1 * r0
+        bx = R[i, 0, 0] * rd0 + R[i, 1, 0] * rd1 + R[i, 2, 0] * rd2
+        by = R[i, 0, 1] * rd0 + R[i, 1, 1] * rd1 + R[i, 2, 1] * rd2
+        wx = -by
+        wy = bx
+        psi = math.atan2(R[i, 1, 0], R[i, 0, 0])
+        theta = -math.asin(max(-1.0, min(1.0, R[i, 2, 0])))
+        phi = math.atan2(R[i, 2, 1], R[i, 2, 2])
+        err = psi_d[i] - psi
+        err = math.atan2(math.sin(err), math.cos(err))
+        psi_dot = psi_rate[i] + k_yaw * err
+        rates[i, 0] = wx
+        rates[i, 1] = wy
+        rates[i, 2] = (psi_dot * math.cos(theta) - math.sin(phi) * wy) / math.cos(phi)
+    return W
+
+
+def backstepping_rates(q: np.ndarray, ew: np.ndarray, R: np.ndarray, Tstar: np.ndarray,
+                       m_l: float, mQ: np.ndarray, l: np.ndarray, weight: float) -> np.ndarray:
+    """w_e of the backstepping law (Theorem 5, re-derived; docs/controller.md).
+
+    The actual thrust differs from f* by Delta_j = -T*_Qj Pi_rj r*_j, which enters
+    the cable loop as sum_j Delta_j . g_j with
+    g_j = e_wj / (l_j m_Qj) - q_j q_j^T M_q^-1 sum_i e_wi / l_i.
+    w_e,j = -(T*_Qj / c) r_j x g_j cancels it in V_cable + c sum (1 - r . r*).
+    """
+    M = m_l * np.eye(3) + np.einsum("i,ij,ik->jk", mQ, q, q)
+    s = np.linalg.solve(M, (ew / l[:, None]).sum(axis=0))
+    g = ew / (l * mQ)[:, None] - q * (q @ s)[:, None]
+    r = R[:, :, 2]
+    return -(Tstar / weight)[:, None] * np.cross(r, g)
