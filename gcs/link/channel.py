@@ -1,0 +1,116 @@
+"""One transport with its MAVLink codecs: frames in and out, peers by sysid, tlog tee.
+
+Datagram transports are parsed one datagram at a time (a datagram holds whole
+frames; a trailing partial frame is garbage); streams keep their partial frame.
+Each peer address has its own decoder so signing's per-stream timestamps and a
+stream's partial frame never mix between peers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from .connection import Addr, Transport
+from .mav import MAVLinkMessage, allow_px4_unsigned, mavlink, new_codec, setup_signing
+from .tlog import TlogWriter
+
+
+@dataclass(frozen=True)
+class Signing:
+    """Key and initial timestamp (10 us since 2015) for one channel; link_id per channel."""
+
+    key: bytes
+    initial_timestamp: int
+    link_id: int
+
+
+class Channel:
+    """MAVLink over one transport. ``poll`` decodes everything pending now."""
+
+    def __init__(self, transport: Transport, own_sysid: int, own_compid: int,
+                 tlog: TlogWriter | None, signing: Signing | None,
+                 max_datagrams: int) -> None:
+        self.transport = transport
+        self.tlog = tlog
+        self._signing = signing
+        self._max = max_datagrams
+        self._tx = new_codec(own_sysid, own_compid)
+        if signing is not None:
+            setup_signing(self._tx, signing.key, sign_outgoing=True,
+                          initial_timestamp=signing.initial_timestamp,
+                          link_id=signing.link_id, allow_unsigned=None)
+        self._rx: dict[Addr, mavlink.MAVLink] = {}
+        # sysid -> address it was last heard from (several vehicles on one udpin port)
+        self.peer_of: dict[int, Addr] = {}
+        self.bad_frames = 0
+        self.frames_in = 0
+        self.frames_out = 0
+
+    def _decoder(self, peer: Addr) -> mavlink.MAVLink:
+        dec = self._rx.get(peer)
+        if dec is None:
+            dec = new_codec(self._tx.srcSystem, self._tx.srcComponent)
+            if self._signing is not None:
+                setup_signing(dec, self._signing.key, sign_outgoing=False,
+                              initial_timestamp=self._signing.initial_timestamp,
+                              link_id=self._signing.link_id, allow_unsigned=allow_px4_unsigned)
+            self._rx[peer] = dec
+        return dec
+
+    def poll(self, on_message: Callable[[MAVLinkMessage, Addr], None]) -> int:
+        """Read every pending datagram; call ``on_message`` per good frame; return the count."""
+        if self.transport.closed:
+            return 0
+        n = 0
+        for data, peer in self.transport.recv(self._max):
+            dec = self._decoder(peer)
+            msgs = dec.parse_buffer(data) or ()
+            if not self.transport.is_stream:
+                dec.buf = bytearray()
+                dec.buf_index = 0
+                dec.expected_length = mavlink.HEADER_LEN_V1 + 2
+            for m in msgs:
+                if isinstance(m, mavlink.MAVLink_bad_data):
+                    self.bad_frames += 1
+                    continue
+                if self.tlog is not None:
+                    self.tlog.write(m.get_msgbuf())
+                self.peer_of[m.get_srcSystem()] = peer
+                self.frames_in += 1
+                n += 1
+                on_message(m, peer)
+        return n
+
+    def known_peers(self) -> list[Addr]:
+        """Where a broadcast (our heartbeat) goes: the fixed peer, or everyone heard."""
+        if self.transport.default_peer is not None:
+            return [self.transport.default_peer]
+        return list(dict.fromkeys(self.peer_of.values()))
+
+    def peer_for(self, sysid: int) -> Addr | None:
+        if self.transport.default_peer is not None:
+            return self.transport.default_peer
+        return self.peer_of.get(sysid)
+
+    def send(self, msg: MAVLinkMessage, peers: list[Addr]) -> bool:
+        """Encode once (one sequence number) and send to every peer; tlog it once."""
+        if not peers:
+            return False
+        buf = msg.pack(self._tx)
+        self._tx.seq = (self._tx.seq + 1) % 256
+        sent = False
+        for p in peers:
+            sent = self.transport.send(buf, p) or sent
+        if sent:
+            self.frames_out += 1
+            if self.tlog is not None:
+                self.tlog.write(buf)
+        return sent
+
+    def send_to(self, msg: MAVLinkMessage, sysid: int) -> bool:
+        peer = self.peer_for(sysid)
+        return self.send(msg, [peer]) if peer is not None else False
+
+    def close(self) -> None:
+        self.transport.close()

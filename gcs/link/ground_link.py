@@ -1,0 +1,353 @@
+"""GroundLink: every vehicle and the load tracker, pumped without blocking from one loop.
+
+``poll()`` reads every pending datagram on every channel, routes each frame to the
+vehicle (by channel + sysid/compid) or tracker it belongs to, sends heartbeats
+when due and advances command retries. Blocking helpers (``connect``, ``set_mode``,
+``arm``) pump the same way while they wait, and every wait has a timeout on the
+link's clock and a wall-time guard (a stalled lockstep clock cannot hang them).
+"""
+
+from __future__ import annotations
+
+import select
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from .channel import Channel, Signing
+from .clock import Clock, UnixClock, WallClock
+from .commands import CommandResult, CommandTiming, PendingCommand
+from .config import LinkConfig
+from .connection import open_transport, parse_url
+from .discovery import DiscoveryReport, LinkError, TrackerReport, VehicleReport
+from .load_tracker import LoadTrackerLink
+from .mav import MAVLinkMessage, mavlink, signing_timestamp
+from .px4_modes import set_mode_params
+from .setpoints import RatesThrust, attitude_target_message, make_rates_thrust
+from .snapshot import Measurements, cable_directions, stale_sources
+from .vehicle import VehicleLink
+
+FORCE_ARM_MAGIC = 21196  # PX4: param2 of ARM_DISARM that forces it
+
+
+class GroundLink:
+    """The ground station's MAVLink side. Use ``connect`` (or ``open``), then ``poll``
+    every cycle; ``close`` at the end (also a context manager).
+
+    clock: the time base of all logic (lockstep or wall); unix_clock: calendar time
+    for tlog stamps and signing timestamps only; wall: bounds blocking waits.
+    """
+
+    def __init__(self, config: LinkConfig, clock: Clock | None = None,
+                 unix_clock: Clock | None = None, wall: Clock | None = None) -> None:
+        self.config = config
+        self.clock: Clock = clock if clock is not None else WallClock()
+        self._unix: Clock = unix_clock if unix_clock is not None else UnixClock()
+        self._wall: Clock = wall if wall is not None else WallClock()
+        self.channels: dict[str, Channel] = {}
+        self.vehicles: list[VehicleLink] = []
+        self.load: LoadTrackerLink | None = None
+        self.tlog = None
+        self._by_channel: dict[int, list[VehicleLink]] = {}
+        self._t0 = 0.0
+        self._next_heartbeat = 0.0
+        self.unknown: dict[tuple[str, int, int], int] = {}
+        self.pollers: list[Callable[[float], None]] = []  # extra per-poll work (lockstep)
+        self._timing = CommandTiming(config.command_timeout_s, config.command_retries,
+                                     config.command_in_progress_timeout_s,
+                                     config.ack_dedupe_s, config.statustext_grace_s)
+
+    # -- lifecycle ------------------------------------------------------------
+    def open(self, connect_timeout_s: float = 2.0) -> None:
+        """Open every channel (one per distinct local resource) and the tlog."""
+        if self.channels:
+            return
+        from .tlog import TlogWriter
+
+        cfg = self.config
+        if cfg.tlog_path is not None:
+            self.tlog = TlogWriter(cfg.tlog_path, self._unix)
+        try:
+            urls = [v.url for v in cfg.vehicles]
+            if cfg.load_tracker is not None:
+                urls.append(cfg.load_tracker.url)
+            for url in urls:
+                ep = parse_url(url)
+                if ep.key in self.channels:
+                    continue
+                signing = None
+                if cfg.signing_key is not None:
+                    signing = Signing(cfg.signing_key, signing_timestamp(self._unix.now()),
+                                      link_id=len(self.channels))
+                self.channels[ep.key] = Channel(open_transport(ep, connect_timeout_s),
+                                                cfg.own_sysid, cfg.own_compid, self.tlog,
+                                                signing, cfg.max_datagrams_per_poll)
+        except OSError as e:
+            self.close()
+            raise LinkError(str(e)) from e
+        for i, ep in enumerate(cfg.vehicles):
+            ch = self.channels[parse_url(ep.url).key]
+            v = VehicleLink(i, cfg.vehicle_name(i), ep, ch, cfg.own_sysid, cfg.own_compid,
+                            self._timing, cfg.statustext_chunk_timeout_s)
+            self.vehicles.append(v)
+            self._by_channel.setdefault(id(ch), []).append(v)
+        if cfg.load_tracker is not None:
+            self.load = LoadTrackerLink(cfg.load_tracker,
+                                        self.channels[parse_url(cfg.load_tracker.url).key])
+        self._t0 = self.clock.now()
+        self._next_heartbeat = self._t0
+        self._send_heartbeats(self._t0)
+
+    def close(self) -> None:
+        now = self.clock.now()
+        for v in self.vehicles:
+            v.commands.cancel_all(now)
+        for ch in self.channels.values():
+            ch.close()
+        if self.tlog is not None:
+            self.tlog.close()
+
+    def __enter__(self) -> GroundLink:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
+
+    # -- pumping ----------------------------------------------------------------
+    def poll(self) -> int:
+        """Read and route everything pending, send due heartbeats, advance commands.
+        Never blocks. Returns the number of frames received."""
+        now = self.clock.now()
+        n = 0
+        for ch in self.channels.values():
+            n += ch.poll(lambda m, _p, ch=ch: self._dispatch(ch, m, now))
+        if now >= self._next_heartbeat:
+            self._send_heartbeats(now)
+        for v in self.vehicles:
+            v.tick(now)
+        for f in self.pollers:
+            f(now)
+        return n
+
+    def wait_readable(self, timeout_s: float) -> bool:
+        """Sleep until a frame is pending on any channel or ``timeout_s`` (wall) passes."""
+        fds = [ch.transport for ch in self.channels.values() if not ch.transport.closed]
+        if not fds:
+            return False
+        r, _, _ = select.select(fds, [], [], max(timeout_s, 0.0))
+        return bool(r)
+
+    def _send_heartbeats(self, now: float) -> None:
+        hb = mavlink.MAVLink_heartbeat_message(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID,
+                                               0, 0, mavlink.MAV_STATE_ACTIVE, 3)
+        for ch in self.channels.values():
+            ch.send(hb, ch.known_peers())
+        period = 1.0 / self.config.heartbeat_hz
+        self._next_heartbeat += period
+        if self._next_heartbeat <= now:  # fell behind (a long stall): do not burst
+            self._next_heartbeat = now + period
+
+    def _dispatch(self, ch: Channel, msg: MAVLinkMessage, now: float) -> None:
+        if self.load is not None and self.load.channel is ch and self.load.accepts(msg):
+            self.load.handle(msg, now)
+            return
+        vehicles = self._by_channel.get(id(ch), [])
+        for v in vehicles:
+            if v.bound and v.claims(msg):
+                v.handle(msg, now)
+                return
+        taken = {v.sysid for v in vehicles if v.bound}
+        if self.load is not None and self.load.channel is ch:
+            taken.add(self.load.sysid)
+        for v in vehicles:
+            if v.can_bind(msg, taken):
+                v.bind(msg.get_srcSystem(), now)
+                v.handle(msg, now)
+                # PX4 answers commands only to a peer it has heard: say hello at once
+                ch.send(mavlink.MAVLink_heartbeat_message(
+                    mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0,
+                    mavlink.MAV_STATE_ACTIVE, 3), [p for p in [ch.peer_for(v.sysid)] if p])
+                return
+        key = (str(ch.transport.endpoint), msg.get_srcSystem(), msg.get_srcComponent())
+        self.unknown[key] = self.unknown.get(key, 0) + 1
+
+    def unknown_sources(self) -> list[tuple[str, int, int]]:
+        """(url, sysid, compid) heard on our ports that no vehicle or tracker has claimed."""
+        claimed = {(str(v.channel.transport.endpoint), v.sysid) for v in self.vehicles if v.bound}
+        return [k for k in self.unknown if (k[0], k[1]) not in claimed]
+
+    # -- discovery --------------------------------------------------------------
+    def connect(self, timeout_s: float, wait_step_s: float = 0.01) -> DiscoveryReport:
+        """Open, wait up to ``timeout_s`` for every vehicle's HEARTBEAT (and the tracker),
+        read AUTOPILOT_VERSION and request telemetry rates. Never raises for a missing
+        vehicle: the report names it (``report.raise_for_missing()`` if that is fatal)."""
+        self.open()
+        start, wall_end = self.clock.now(), self._wall.now() + timeout_s
+
+        def all_found() -> bool:
+            return all(v.found for v in self.vehicles) and (self.load is None or self.load.found)
+
+        while not all_found():
+            self.poll()
+            if self.clock.now() - start >= timeout_s or self._wall.now() >= wall_end:
+                break
+            self.wait_readable(wait_step_s)
+        setup: dict[int, list[PendingCommand]] = {}
+        for v in self.vehicles:
+            if v.found:
+                setup[v.index] = self._setup_vehicle(v)
+        results = self.wait([p for ps in setup.values() for p in ps])
+        by_pc = dict(zip([id(p) for ps in setup.values() for p in ps], results, strict=True))
+        reports = []
+        for v in self.vehicles:
+            hb = v.heartbeat
+            reports.append(VehicleReport(
+                v.index, v.name, v.endpoint.url, v.found, v.sysid, v.compid, v.mode, v.armed,
+                hb.system_status if hb else None, v.autopilot,
+                tuple(by_pc[id(p)] for p in setup.get(v.index, []))))
+        tracker = None
+        if self.load is not None:
+            tracker = TrackerReport(self.load.endpoint.url, self.load.sysid, self.load.found)
+        return DiscoveryReport(tuple(reports), tracker, timeout_s, self.clock.now() - start,
+                               tuple(self.unknown_sources()))
+
+    def _setup_vehicle(self, v: VehicleLink) -> list[PendingCommand]:
+        out = []
+        if self.config.request_autopilot_version:
+            out.append(self.request_message(v.index, mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION))
+        for name, hz in self.config.telemetry_rates_hz.items():
+            out.append(self.set_message_interval(v.index, name, hz))
+        return out
+
+    # -- commands ---------------------------------------------------------------
+    def _vehicle(self, i: int) -> VehicleLink:
+        if not 0 <= i < len(self.vehicles):
+            raise ValueError(f"vehicle: index {i} out of range (0..{len(self.vehicles) - 1})")
+        return self.vehicles[i]
+
+    def command(self, i: int, command: int, params: Sequence[float] = ()) -> PendingCommand:
+        """Queue a COMMAND_LONG to vehicle i (non-blocking; ``poll`` advances it)."""
+        v = self._vehicle(i)
+        if v.sysid is None:
+            raise LinkError(f"{v.name}: not discovered yet, cannot send {command}")
+        return v.commands.submit(self.clock.now(), command, v.sysid, v.compid, tuple(params))
+
+    def set_mode_async(self, i: int, mode: str) -> PendingCommand:
+        return self.command(i, mavlink.MAV_CMD_DO_SET_MODE, set_mode_params(mode))
+
+    def arm_async(self, i: int, force: bool = False) -> PendingCommand:
+        return self.command(i, mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
+                            (1.0, FORCE_ARM_MAGIC if force else 0.0))
+
+    def disarm_async(self, i: int, force: bool = False) -> PendingCommand:
+        return self.command(i, mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
+                            (0.0, FORCE_ARM_MAGIC if force else 0.0))
+
+    def set_message_interval(self, i: int, message: str, hz: float) -> PendingCommand:
+        """SET_MESSAGE_INTERVAL: hz > 0 sets, 0 restores PX4's default, -1 stops."""
+        msg_id = getattr(mavlink, f"MAVLINK_MSG_ID_{message}", None)
+        if msg_id is None:
+            raise ValueError(f"message: unknown MAVLink message {message!r}")
+        interval = 1e6 / hz if hz > 0 else float(hz)
+        return self.command(i, mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, (msg_id, interval))
+
+    def request_message(self, i: int, msg_id: int) -> PendingCommand:
+        return self.command(i, mavlink.MAV_CMD_REQUEST_MESSAGE, (float(msg_id),))
+
+    def set_mode(self, i: int, mode: str, while_waiting: Callable[[], None] | None = None,
+                 ) -> CommandResult:
+        """DO_SET_MODE, blocking until ACK/refusal/timeout; ``while_waiting`` runs every
+        pump (e.g. keep streaming setpoints)."""
+        return self.wait([self.set_mode_async(i, mode)], while_waiting)[0]
+
+    def arm(self, i: int, force: bool = False,
+            while_waiting: Callable[[], None] | None = None) -> CommandResult:
+        return self.wait([self.arm_async(i, force)], while_waiting)[0]
+
+    def disarm(self, i: int, force: bool = False,
+               while_waiting: Callable[[], None] | None = None) -> CommandResult:
+        return self.wait([self.disarm_async(i, force)], while_waiting)[0]
+
+    def wait_guard_s(self) -> float:
+        """Wall-time bound of one blocking wait: every retry, progress and grace period."""
+        c = self.config
+        per = ((c.command_retries + 1) * c.command_timeout_s + c.command_in_progress_timeout_s
+               + c.statustext_grace_s + c.ack_dedupe_s)
+        return per * max(1, sum(1 for _ in self.vehicles))
+
+    def wait(self, pending: Sequence[PendingCommand],
+             while_waiting: Callable[[], None] | None = None,
+             wait_step_s: float = 0.005) -> list[CommandResult]:
+        """Pump until every pending command is done; results in the same order."""
+        wall_end = self._wall.now() + self.wait_guard_s() * max(1, len(pending))
+        while not all(p.done for p in pending):
+            self.poll()
+            if while_waiting is not None:
+                while_waiting()
+            if all(p.done for p in pending) or self._wall.now() >= wall_end:
+                break
+            self.wait_readable(wait_step_s)
+        now = self.clock.now()
+        for p in pending:
+            if not p.done:
+                for v in self.vehicles:
+                    if v.sysid == p.target_system:
+                        v.commands.abandon(p, now)
+        return [p.result for p in pending]  # type: ignore[misc]
+
+    # -- setpoints ----------------------------------------------------------------
+    def send_rates_thrust(self, i: int, rates: Sequence[float], thrust: float) -> bool:
+        """SET_ATTITUDE_TARGET (type_mask 128): body rates FRD rad/s, normalized thrust
+        0..1 (clipped; ``vehicles[i].last_setpoint`` records saturation). False if the
+        vehicle has no known address yet."""
+        v = self._vehicle(i)
+        sp = make_rates_thrust(rates, thrust)
+        now = self.clock.now()
+        v.last_setpoint = (now, sp)
+        if v.sysid is None:
+            return False
+        ms = int(round((now - self._t0) * 1000.0))
+        return v.send(attitude_target_message(sp, ms, v.sysid, v.compid))
+
+    def send_rates_thrust_n(self, i: int, rates: Sequence[float], thrust_n: float) -> bool:
+        """As ``send_rates_thrust`` with thrust in newtons, through the vehicle's thrust model."""
+        model = self._vehicle(i).endpoint.thrust_model
+        if model is None:
+            raise ValueError(f"vehicles[{i}].thrust_model: needed to send thrust in newtons")
+        return self.send_rates_thrust(i, rates, float(model.normalized(thrust_n)))
+
+    # -- measurements -------------------------------------------------------------
+    def snapshot(self, now: float | None = None) -> Measurements:
+        """Newest sample of every source, vehicle positions in the tracker's frame, cables
+        derived, and which sources are older than ``telemetry_timeout_s``."""
+        t = self.clock.now() if now is None else now
+        n = len(self.vehicles)
+        quat = np.full((n, 4), np.nan)
+        omega = np.full((n, 3), np.nan)
+        x_Q = np.full((n, 3), np.nan)
+        v_Q = np.full((n, 3), np.nan)
+        ages: dict[str, float] = {}
+        for i, v in enumerate(self.vehicles):
+            tel = v.telemetry
+            if tel.attitude is not None:
+                quat[i], omega[i] = tel.attitude.quat, tel.attitude.omega
+            if tel.position is not None:
+                x_Q[i] = tel.position.x + np.asarray(v.endpoint.local_origin_ned, dtype=float)
+                v_Q[i] = tel.position.v
+            ages[f"{v.name}.attitude"] = tel.attitude_age(t)
+            ages[f"{v.name}.position"] = tel.position_age(t)
+        x_l = v_l = q = dq = None
+        if self.load is not None:
+            ages["load"] = self.load.age(t)
+            if self.load.position is not None:
+                x_l, v_l = self.load.position.x.copy(), self.load.position.v.copy()
+                if np.all(np.isfinite(x_Q)):
+                    q, dq = cable_directions(x_l, v_l, x_Q, v_Q)
+        return Measurements(t, quat, omega, x_Q, v_Q, x_l, v_l, q, dq, ages,
+                            stale_sources(ages, self.config.telemetry_timeout_s))
+
+    def time_boot_ms(self) -> int:
+        return int(round((self.clock.now() - self._t0) * 1000.0))
+
+
+__all__ = ["GroundLink", "LinkError", "RatesThrust"]
