@@ -97,8 +97,8 @@ class CooperativeLaw:
             self._rsdot[:] = tangent(self._filters[2].update(self._rstar.copy(), t),
                                      self._rstar)
         if self.config.inner_loop_law == "backstepping" and not self.ideal:
-            self._w_extra = backstepping_rates(st.q, self._ew, st.R, self._Tstar, self.m_l,
-                                               self.mQ, self.l, self.gains.inner_weight)
+            backstepping_rates(st.q, self._ew, st.R, self._Tstar, self.m_l, self.mQ, self.l,
+                               self.gains.inner_weight, self._w_extra)
         W = rate_law(st.R, self._rstar, self._rsdot, self._Tstar, self.gains.k_Q,
                      self.gains.k_yaw, self.psi0 + self.psi_rate * t, self.psi_rate,
                      self._w_extra, self._rates, self._thrust)

@@ -74,8 +74,10 @@ def rate_law(R: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray, Tstar: np.ndar
     return W
 
 
+@njit(cache=True)
 def backstepping_rates(q: np.ndarray, ew: np.ndarray, R: np.ndarray, Tstar: np.ndarray,
-                       m_l: float, mQ: np.ndarray, l: np.ndarray, weight: float) -> np.ndarray:
+                       m_l: float, mQ: np.ndarray, l: np.ndarray, weight: float,
+                       out: np.ndarray) -> None:
     """w_e of the backstepping law (Theorem 5, re-derived; docs/controller.md).
 
     The actual thrust differs from f* by Delta_j = -T*_Qj Pi_rj r*_j, which enters
@@ -83,8 +85,26 @@ def backstepping_rates(q: np.ndarray, ew: np.ndarray, R: np.ndarray, Tstar: np.n
     g_j = e_wj / (l_j m_Qj) - q_j q_j^T M_q^-1 sum_i e_wi / l_i.
     w_e,j = -(T*_Qj / c) r_j x g_j cancels it in V_cable + c sum (1 - r . r*).
     """
-    M = m_l * np.eye(3) + np.einsum("i,ij,ik->jk", mQ, q, q)
-    s = np.linalg.solve(M, (ew / l[:, None]).sum(axis=0))
-    g = ew / (l * mQ)[:, None] - q * (q @ s)[:, None]
-    r = R[:, :, 2]
-    return -(Tstar / weight)[:, None] * np.cross(r, g)
+    n = q.shape[0]
+    M = np.zeros((3, 3))
+    rhs = np.zeros(3)
+    for m in range(3):
+        M[m, m] = m_l
+    for i in range(n):
+        for a in range(3):
+            rhs[a] += ew[i, a] / l[i]
+            for b in range(3):
+                M[a, b] += mQ[i] * q[i, a] * q[i, b]
+    s = np.linalg.solve(M, rhs)
+    gv = np.empty(3)
+    for j in range(n):
+        qs = q[j, 0] * s[0] + q[j, 1] * s[1] + q[j, 2] * s[2]
+        for m in range(3):
+            gv[m] = ew[j, m] / (l[j] * mQ[j]) - q[j, m] * qs
+        r0 = R[j, 0, 2]
+        r1 = R[j, 1, 2]
+        r2 = R[j, 2, 2]
+        c = -Tstar[j] / weight
+        out[j, 0] = c * (r1 * gv[2] - r2 * gv[1])
+        out[j, 1] = c * (r2 * gv[0] - r0 * gv[2])
+        out[j, 2] = c * (r0 * gv[1] - r1 * gv[0])

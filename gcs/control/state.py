@@ -133,6 +133,18 @@ class ControllerState:
         return cls(t=t, R=R, omega=omega, x_l=x_l, v_l=v_l, q=q, dq=dq, x_Q=x_Q, v_Q=v_Q)
 
     @classmethod
+    def trusted(cls, t: float, R: np.ndarray, omega: np.ndarray, x_l: np.ndarray | None,
+                v_l: np.ndarray | None, q: np.ndarray | None, dq: np.ndarray | None,
+                x_Q: np.ndarray | None, v_Q: np.ndarray | None) -> ControllerState:
+        """Build without validation, for states the controller computed itself
+        (the latency prediction); every array must already have the right shape."""
+        obj = object.__new__(cls)
+        for name, value in (("t", float(t)), ("R", R), ("omega", omega), ("x_l", x_l),
+                            ("v_l", v_l), ("q", q), ("dq", dq), ("x_Q", x_Q), ("v_Q", v_Q)):
+            object.__setattr__(obj, name, value)
+        return obj
+
+    @classmethod
     def from_vehicles(cls, t: float, x_Q: np.ndarray, v_Q: np.ndarray, R: np.ndarray,
                       omega: np.ndarray) -> ControllerState:
         """No load (free-flying-quad)."""
