@@ -113,6 +113,7 @@ def _run_sim(args: argparse.Namespace) -> int:
             trajectory=views.trajectory(spec),
             thrust_models=views.thrust_models(spec),
             limits=views.safety_limits(spec),
+            response=views.response_model(spec),
         )
     except (MissionError, ValueError) as exc:
         return _fail(exc, EXIT_INVALID)

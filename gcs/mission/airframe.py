@@ -80,6 +80,10 @@ class AirframeSpec(Section):
     thrust_model: ThrustModelSpec = Field(default_factory=ThrustModelSpec)
     drag_coeff: NonNegativeReal = 0.0  # N s/m, linear airframe drag
     rate_loop: RateLoopSpec = Field(default_factory=RateLoopSpec)
+    # First-order time constant (s) of the closed-loop body-rate response with this
+    # rate loop (identified by a step, tests/mission/test_profiles.py); the ground
+    # station's latency compensation uses it.
+    rate_response_time_constant_s: Seconds = 0.03
 
     @property
     def max_thrust_n(self) -> float:

@@ -73,8 +73,12 @@ class ControllerSpec(Section):
     # The controller's belief of the load mass (kg); None: the true one.
     load_mass_estimate: Mass | None = None
     # Look-ahead for a held command and the rate loop's lag (s); None: half a control
-    # period plus the motor time constant (docs/reproduction.md, error budget).
+    # period plus the airframe's rate-response time constant (docs/reproduction.md).
     prediction_horizon_s: NonNegativeReal | None = None
+    # Who predicts: the ground station with the vehicles' response model (rates and
+    # thrust relax toward the command), the controller itself (command applied at
+    # once), or nobody.
+    latency_compensation: Literal["response-model", "controller", "none"] = "response-model"
     # r*' of the inner loop: differentiated along the model, or the paper's filter.
     r_star_derivative: Literal["analytic", "filtered"] = "analytic"
     filter_time_constant_s: Seconds = 0.02

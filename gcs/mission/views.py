@@ -24,6 +24,7 @@ from gcs.control import (
     VehicleModel,
 )
 from gcs.link.thrust_model import ThrustModel
+from gcs.runner.latency import ResponseModel
 from gcs.runner.monitor import SafetyLimits
 from gcs.trajectory import Circle, Helix, Hover, Trajectory
 from sim_bridge.autopilot.rate_loop import RateLoopParams
@@ -136,17 +137,39 @@ def thrust_models(spec: MissionSpec) -> list[ThrustModel]:
                         thr_mdl_fac=v.airframe.thrust_model.thr_mdl_fac) for v in spec.vehicles]
 
 
-def prediction_horizon(spec: MissionSpec, kind: str | None = None) -> float:
-    """Look-ahead of the control law (s): the mission's, or half the command hold plus,
-    through the rate loop, the rotors' time constant (docs/reproduction.md)."""
+def prediction_horizon(spec: MissionSpec) -> float:
+    """Look-ahead of the control law (s): the mission's, or half the command hold plus
+    the airframe's rate-response time constant (docs/reproduction.md, error budget)."""
     c = spec.controller
+    if c.latency_compensation == "none":
+        return 0.0
     if c.prediction_horizon_s is not None:
         return c.prediction_horizon_s
-    kind = kind or c.kind
     hold = 0.5 / spec.simulation.control_rate_hz
-    if kind == "cooperative-ideal-thrust":
+    if c.kind == "cooperative-ideal-thrust":
         return hold  # the thrust vector acts at once, held for one period
-    return hold + max(v.airframe.motor.time_constant_s for v in spec.vehicles)
+    return hold + max(v.airframe.rate_response_time_constant_s for v in spec.vehicles)
+
+
+def response_model(spec: MissionSpec) -> ResponseModel | None:
+    """The ground station's latency compensation (None unless 'response-model')."""
+    c = spec.controller
+    if c.latency_compensation != "response-model":
+        return None
+    load_mass = None if spec.load is None else (c.load_mass_estimate or spec.load.mass)
+    return ResponseModel(
+        horizon_s=prediction_horizon(spec),
+        control_period_s=1.0 / spec.simulation.control_rate_hz,
+        rate_time_constant_s=max(v.airframe.rate_response_time_constant_s
+                                 for v in spec.vehicles),
+        thrust_time_constant_s=max(v.airframe.motor.time_constant_s for v in spec.vehicles),
+        load_mass=load_mass,
+        quad_masses=tuple(v.airframe.mass for v in spec.vehicles),
+        cable_lengths=None if spec.load is None else tuple(v.cable_length
+                                                           for v in spec.vehicles),
+        gravity=spec.simulation.gravity,
+        ideal_thrust=c.kind == "cooperative-ideal-thrust",
+    )
 
 
 def controller_config(spec: MissionSpec) -> ControllerConfig:
@@ -175,7 +198,9 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
         gains=gains,
         schedule=schedule(spec),
         control_rate_hz=spec.simulation.control_rate_hz,
-        prediction_horizon_s=prediction_horizon(spec),
+        # the controller predicts itself only when asked to (else the runner does)
+        prediction_horizon_s=(prediction_horizon(spec)
+                              if c.latency_compensation == "controller" else 0.0),
         r_star_derivative=c.r_star_derivative,
         filter_time_constant_s=c.filter_time_constant_s,
         inner_loop_law=c.inner_loop_law,

@@ -17,6 +17,7 @@ from gcs.control import ControllerState, ControlOutput, quat_to_rotation
 from gcs.link.thrust_model import ThrustModel
 from gcs.trajectory import Trajectory
 
+from .latency import LatencyCompensator
 from .monitor import SafetyMonitor
 from .recorder import CycleRecord, Recorder
 
@@ -63,9 +64,8 @@ class CycleResult:
     abort: str | None  # why the run must stop now (None: carry on)
 
 
-def tilt_deg(quat: np.ndarray) -> np.ndarray:
-    """Angle between each body z axis and the vertical (deg)."""
-    R = quat_to_rotation(quat)
+def tilt_deg(R: np.ndarray) -> np.ndarray:
+    """Angle between each body z axis and the vertical (deg), from (n, 3, 3) rotations."""
     return np.degrees(np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0)))
 
 
@@ -74,27 +74,35 @@ class ControlCycle:
 
     def __init__(self, controller: object, trajectory: Trajectory,
                  thrust_models: Sequence[ThrustModel], recorder: Recorder | None = None,
-                 monitor: SafetyMonitor | None = None) -> None:
+                 monitor: SafetyMonitor | None = None,
+                 compensator: LatencyCompensator | None = None) -> None:
         self.controller = controller
+        self.compensator = compensator
         self.trajectory = trajectory
         self.thrust_models = list(thrust_models)
         self.recorder = recorder
         self.monitor = monitor
 
-    def controller_state(self, m: Measurement) -> ControllerState:
-        R = quat_to_rotation(m.quat)
+    def controller_state(self, m: Measurement, R: np.ndarray | None = None) -> ControllerState:
+        R = quat_to_rotation(m.quat) if R is None else R
         if m.x_l is None:
             return ControllerState.from_vehicles(m.t, m.x_quads, m.v_quads, R, m.omega)
         return ControllerState.from_positions(m.t, m.x_l, m.v_l, m.x_quads, m.v_quads, R, m.omega)
 
     def step(self, m: Measurement) -> CycleResult:
-        out: ControlOutput = self.controller.compute(self.controller_state(m))
+        R = quat_to_rotation(m.quat)
+        state = self.controller_state(m, R)
+        if self.compensator is not None:
+            state = self.compensator.predict(state)
+        out: ControlOutput = self.controller.compute(state)
         thrust_n = np.asarray(out.thrust_n, dtype=float)
-        normalized = np.array([tm.normalized(T) for tm, T in zip(self.thrust_models, thrust_n,
-                                                                 strict=True)])
+        normalized = np.array([tm.normalized(float(T)) for tm, T in zip(self.thrust_models,
+                                                                        thrust_n, strict=True)])
         sp = Setpoints(body_rates=np.asarray(out.body_rates, dtype=float), thrust_n=thrust_n,
                        thrust_normalized=normalized,
                        thrust_vectors=np.asarray(out.thrust_vectors, dtype=float))
+        if self.compensator is not None:
+            self.compensator.commanded(sp.body_rates, sp.thrust_n, sp.thrust_vectors)
         x_ld = self.trajectory.jet(m.t)[0]
         tracked = m.x_l if m.x_l is not None else m.x_quads[0]
         tensions = m.tensions if m.tensions is not None else np.full(m.n, np.nan)
@@ -103,7 +111,7 @@ class ControlCycle:
             t=m.t, x_l=np.asarray(tracked, dtype=float), x_ld=x_ld, tensions=tensions,
             thrust_n=thrust_n, thrust_normalized=normalized, body_rates=sp.body_rates,
             x_quad=m.x_quads, x_quad_ref=np.asarray(out.reference.x_Qd, dtype=float),
-            tilt_deg=tilt_deg(m.quat),
+            tilt_deg=tilt_deg(R),
             lyapunov=(lyap.load, lyap.cable, lyap.inner, lyap.total),
         )
         if self.recorder is not None:

@@ -19,6 +19,7 @@ from sim_bridge.plant import Plant
 
 from .clock import Clock, WallClock
 from .cycle import ControlCycle
+from .latency import LatencyCompensator, ResponseModel
 from .metrics import compute_metrics, write_metrics
 from .monitor import SafetyLimits, SafetyMonitor
 from .recorder import Recorder
@@ -40,6 +41,7 @@ class SimViews:
     trajectory: Trajectory
     thrust_models: Sequence[ThrustModel]
     limits: SafetyLimits | None
+    response: ResponseModel | None = None  # latency compensation (None: off)
 
 
 @dataclass(frozen=True)
@@ -88,8 +90,9 @@ def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = 
     csv_path = out_dir / "timeseries.csv" if out_dir is not None else None
     recorder = Recorder(plant.n, csv_path)
     monitor = SafetyMonitor(views.limits) if views.limits is not None else None
+    compensator = LatencyCompensator(views.response) if views.response is not None else None
     cycle = ControlCycle(views.controller, views.trajectory, views.thrust_models, recorder,
-                         monitor)
+                         monitor, compensator)
     settings = LoopSettings(duration_s=spec.duration_s,
                             control_rate_hz=spec.simulation.control_rate_hz,
                             ideal_thrust=kind == IDEAL_THRUST_KIND)

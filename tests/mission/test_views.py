@@ -32,12 +32,14 @@ def test_physics_view_carries_the_mission_values() -> None:
 def test_rate_loop_view_applies_overrides(tmp_path: Path) -> None:
     text = (ROOT / "mission_configs" / "paper-circle.yaml").read_text().replace(
         "airframe: x500, cable",
-        "airframe: {profile: x500-quadratic, rate_loop: {MC_ROLLRATE_P: 0.2}}, cable", 1)
+        "airframe: {profile: x500-quadratic, rate_loop: {MC_ROLLRATE_P: 0.25}}, cable", 1)
     path = tmp_path / "m.yaml"
     path.write_text(text)
     loops = views.rate_loop_params(load_mission(path))
-    assert loops[0].mc_rollrate_p == 0.2 and loops[0].thr_mdl_fac == 1.0
-    assert loops[1].mc_rollrate_p == RateLoopParams().mc_rollrate_p
+    assert loops[0].mc_rollrate_p == 0.25 and loops[0].thr_mdl_fac == 1.0
+    assert loops[1].mc_rollrate_p == 0.2  # the x500 profile's own tuning
+    assert loops[1].mc_rollrate_i == RateLoopParams().mc_rollrate_i  # PX4 default kept
+    assert loops[1].thr_mdl_fac == 0.0
 
 
 @pytest.mark.parametrize("name", ["paper-circle", "paper-helix", "single-quad-slung-load"])
@@ -79,8 +81,22 @@ def test_controller_view() -> None:
     assert cfg.load.mass == 0.5
     assert cfg.schedule.beta == tuple(spec.schedule.beta)
     assert cfg.vehicles[0].max_thrust_n == 32.0
-    # the default horizon covers half the command hold plus the rotors' lag
-    assert cfg.prediction_horizon_s == pytest.approx(0.005 + 0.025)
+    # the ground station predicts (response model), so the controller does not
+    assert cfg.prediction_horizon_s == 0.0
+    resp = views.response_model(spec)
+    # half the command hold plus the airframe's rate response
+    assert resp.horizon_s == pytest.approx(0.005 + 0.03)
+    assert resp.thrust_time_constant_s == 0.025 and resp.load_mass == 0.5
+
+
+def test_prediction_can_be_left_to_the_controller(tmp_path: Path) -> None:
+    text = (ROOT / "mission_configs" / "paper-circle.yaml").read_text().replace(
+        "  kind: cooperative\n", "  kind: cooperative\n  latency_compensation: controller\n")
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    spec = load_mission(path)
+    assert views.response_model(spec) is None
+    assert views.controller_config(spec).prediction_horizon_s == pytest.approx(0.035)
 
 
 @pytest.mark.parametrize("fac", [0.0, 0.35, 1.0])
