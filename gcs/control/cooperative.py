@@ -121,4 +121,5 @@ class CooperativeLaw:
             desired_cable_directions=qd0,
             r_star=self._rstar.copy(),
             t_eval=t,
+            cable_jets=self._qd[:, :3].copy(),
         )

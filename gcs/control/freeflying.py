@@ -70,10 +70,12 @@ class FreeFlyingLaw:
             xQd = flat.x_Q
             Td = flat.T[:, 0].copy()
             qd = flat.q[:, 0].copy()
+            qjets = flat.q[:, :3].copy()
         else:
             xQd = np.broadcast_to(X[:4], (n, 4, 3))
             Td = np.zeros(n)
             qd = np.zeros((n, 3))
+            qjets = np.zeros((n, 3, 3))
         g = self.gains
         ex = xQd[:, 0] - st.x_Q
         ev = xQd[:, 1] - st.v_Q
@@ -99,4 +101,5 @@ class FreeFlyingLaw:
             desired_cable_directions=qd,
             r_star=self._rstar.copy(),
             t_eval=t,
+            cable_jets=qjets,
         )

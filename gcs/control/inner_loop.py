@@ -51,7 +51,7 @@ def rate_law(R: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray, Tstar: np.ndar
         d2 = rsdot[i, 2]
         cosang = r0 * s0 + r1 * s1 + r2 * s2
         thrust[i] = Tstar[i] * cosang
-        W += 1.0 - cosang
+        W += 0.5 * ((r0 - s0) ** 2 + (r1 - s1) ** 2 + (r2 - s2) ** 2)  # = 1 - r . r*
         w0 = k_Q * (r1 * s2 - r2 * s1) + (s1 * d2 - s2 * d1) + w_extra[i, 0]
         w1 = k_Q * (r2 * s0 - r0 * s2) + (s2 * d0 - s0 * d2) + w_extra[i, 1]
         w2 = k_Q * (r0 * s1 - r1 * s0) + (s0 * d1 - s1 * d0) + w_extra[i, 2]

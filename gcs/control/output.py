@@ -44,6 +44,8 @@ class ControlOutput:
     desired_tensions: (n,) T_id (N); desired_cable_directions: (n, 3) q_id
     (zeros for free-flying-quad). r_star: (n, 3) desired thrust directions.
     t_eval: s, the time the law was evaluated at (t + prediction horizon).
+    cable_jets: (n, 3, 3) q_id, q_id', q_id'' as used by the law (analytic or
+    filtered; the flat reference's for free-flying, zeros for free-flying-quad).
     """
 
     body_rates: np.ndarray
@@ -55,3 +57,4 @@ class ControlOutput:
     desired_cable_directions: np.ndarray
     r_star: np.ndarray
     t_eval: float
+    cable_jets: np.ndarray
