@@ -63,9 +63,13 @@ class PositionController:
         self.integral = np.zeros(3)
         self._prev_vel: np.ndarray | None = None
 
-    def reset(self, thrust_now: np.ndarray, hover_thrust: float) -> None:
-        """Bumpless start from the normalized thrust vector now applied (NED, up is -z)."""
+    def reset(self, thrust_now: np.ndarray, hover_thrust: float,
+              accel_now: np.ndarray | None = None) -> None:
+        """Bumpless start from the normalized thrust vector now applied (NED, up is -z)
+        and the acceleration it gives: the integrator takes what holds the vehicle still."""
         self.integral = np.asarray(thrust_now, dtype=float) * (self.g / hover_thrust) + self.g * E3
+        if accel_now is not None:
+            self.integral -= accel_now
         self._prev_vel = None
 
     def thrust_vector(self, dt: float, pos: np.ndarray, vel: np.ndarray, pos_sp: np.ndarray,

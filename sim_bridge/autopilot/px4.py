@@ -236,10 +236,13 @@ class EmulatedPX4:
         if reset:
             from ..physics.rotations import quat_to_matrix
             t = self.vehicle.normalized_collective(s.motor_thrust, self.params["THR_MDL_FAC"])
-            thr_now = -t * quat_to_matrix(s.quat)[:, 2]
+            R = quat_to_matrix(s.quat)
+            thr_now = -t * R[:, 2]
+            # the thrust that would give zero acceleration now: minus what it accelerates
+            accel = R @ s.specific_force + np.array([0.0, 0.0, self.vehicle.gravity])
             if self.land.landed:
-                thr_now = np.array([0.0, 0.0, -self.params["MPC_THR_HOVER"]])
-            self.pos_ctrl.reset(thr_now, self.params["MPC_THR_HOVER"])
+                thr_now, accel = np.array([0.0, 0.0, -self.params["MPC_THR_HOVER"]]), np.zeros(3)
+            self.pos_ctrl.reset(thr_now, self.params["MPC_THR_HOVER"], accel)
 
     def can_run(self, mode: Mode, now: float) -> bool:
         """Whether an armed vehicle may switch to ``mode`` (no RC is connected)."""
