@@ -122,4 +122,5 @@ class CooperativeLaw:
             r_star=self._rstar.copy(),
             t_eval=t,
             cable_jets=self._qd[:, :3].copy(),
+            r_star_rate=self._rsdot.copy(),
         )

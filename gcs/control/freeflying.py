@@ -102,4 +102,5 @@ class FreeFlyingLaw:
             r_star=self._rstar.copy(),
             t_eval=t,
             cable_jets=qjets,
+            r_star_rate=self._rsdot.copy(),
         )

@@ -44,6 +44,7 @@ class ControlOutput:
     desired_tensions: (n,) T_id (N); desired_cable_directions: (n, 3) q_id
     (zeros for free-flying-quad). r_star: (n, 3) desired thrust directions.
     t_eval: s, the time the law was evaluated at (t + prediction horizon).
+    r_star_rate: (n, 3) r*' as used by the rate law (analytic or filtered).
     cable_jets: (n, 3, 3) q_id, q_id', q_id'' as used by the law (analytic or
     filtered; the flat reference's for free-flying, zeros for free-flying-quad).
     """
@@ -58,3 +59,4 @@ class ControlOutput:
     r_star: np.ndarray
     t_eval: float
     cable_jets: np.ndarray
+    r_star_rate: np.ndarray
