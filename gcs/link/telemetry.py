@@ -47,17 +47,20 @@ def quat_rotate(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
     return v + 2.0 * np.cross(u, np.cross(u, v) + w * v)
 
 
+# scalar math before building arrays: this runs for every telemetry frame
 def _unit_quat(q: list[float] | tuple[float, ...]) -> np.ndarray | None:
-    a = np.array(q, dtype=float)
-    n = float(np.linalg.norm(a))
-    if not np.all(np.isfinite(a)) or n < 0.5:  # PX4 marks "unknown" with NaN
+    w, x, y, z = q
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if not (math.isfinite(n) and n >= 0.5):  # PX4 marks "unknown" with NaN
         return None
-    return a / n
+    return np.array((w / n, x / n, y / n, z / n))
 
 
 def _vec(*vals: float) -> np.ndarray | None:
-    a = np.array(vals, dtype=float)
-    return a if np.all(np.isfinite(a)) else None
+    a, b, c = vals
+    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+        return None
+    return np.array(vals, dtype=float)
 
 
 def decode_attitude_quaternion(msg: MAVLinkMessage, t: float) -> AttitudeSample | None:
