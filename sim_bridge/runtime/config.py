@@ -79,6 +79,10 @@ class BridgeConfig:
         ports = [a.bind_port for a in aps] + [a.gcs_port for a in aps if a.gcs_port is not None]
         if self.mocap is not None:
             ports.append(self.mocap.port)
+            # PX4 fuses any mocap ODOMETRY it receives: the load's must never reach a vehicle
+            if self.mocap.remote_port in ports[:-1]:
+                raise ValueError(f"mocap.remote_port: {self.mocap.remote_port} is an autopilot "
+                                 "port; the load tracker sends to the ground station only")
         if len(set(ports)) != len(ports):
             raise ValueError(f"bridge: bound UDP ports must be distinct, got {ports}")
 
