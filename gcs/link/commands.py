@@ -109,6 +109,7 @@ class PendingCommand:
     texts: list[StatusText] = field(default_factory=list)
     result: CommandResult | None = None
     submitted_at: float = 0.0
+    queue: CommandQueue | None = field(default=None, repr=False)
 
     @property
     def done(self) -> bool:
@@ -140,7 +141,7 @@ class CommandQueue:
         if len(params) > 7:
             raise ValueError(f"params: COMMAND_LONG has 7 parameters, got {len(params)}")
         pc = PendingCommand(command, target_system, target_component, tuple(map(float, params)),
-                            submitted_at=now)
+                            submitted_at=now, queue=self)
         self._queue.append(pc)
         self.tick(now)
         return pc

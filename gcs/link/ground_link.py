@@ -268,18 +268,22 @@ class GroundLink:
                while_waiting: Callable[[], None] | None = None) -> CommandResult:
         return self.wait([self.disarm_async(i, force)], while_waiting)[0]
 
-    def wait_guard_s(self) -> float:
-        """Wall-time bound of one blocking wait: every retry, progress and grace period."""
+    def wait_guard_s(self, pending: Sequence[PendingCommand]) -> float:
+        """Wall-time bound of a blocking wait: each vehicle runs its commands one after
+        another, each at most every retry + a progress timeout + grace + dedupe."""
         c = self.config
         per = ((c.command_retries + 1) * c.command_timeout_s + c.command_in_progress_timeout_s
                + c.statustext_grace_s + c.ack_dedupe_s)
-        return per * max(1, sum(1 for _ in self.vehicles))
+        per_vehicle: dict[int, int] = {}
+        for p in pending:
+            per_vehicle[id(p.queue)] = per_vehicle.get(id(p.queue), 0) + 1
+        return per * max(per_vehicle.values(), default=1)
 
     def wait(self, pending: Sequence[PendingCommand],
              while_waiting: Callable[[], None] | None = None,
              wait_step_s: float = 0.005) -> list[CommandResult]:
         """Pump until every pending command is done; results in the same order."""
-        wall_end = self._wall.now() + self.wait_guard_s() * max(1, len(pending))
+        wall_end = self._wall.now() + self.wait_guard_s(pending)
         while not all(p.done for p in pending):
             self.poll()
             if while_waiting is not None:
@@ -289,10 +293,8 @@ class GroundLink:
             self.wait_readable(wait_step_s)
         now = self.clock.now()
         for p in pending:
-            if not p.done:
-                for v in self.vehicles:
-                    if v.sysid == p.target_system:
-                        v.commands.abandon(p, now)
+            if not p.done and p.queue is not None:
+                p.queue.abandon(p, now)
         return [p.result for p in pending]  # type: ignore[misc]
 
     # -- setpoints ----------------------------------------------------------------

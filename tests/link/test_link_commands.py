@@ -136,3 +136,28 @@ def test_duplicate_ack_does_not_answer_the_next_identical_command(dedupe_s: floa
     finally:
         link.close()
         peer.stop()
+
+
+def test_a_stalled_clock_cannot_hang_a_blocking_command() -> None:
+    from gcs.link import ManualClock
+
+    g = free_udp_port()
+    peer = Px4Peer(1, 0, g, telemetry_hz=20).start()
+    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
+                                 telemetry_rates_hz={}, request_autopilot_version=False,
+                                 command_timeout_s=0.05, command_retries=1,
+                                 command_in_progress_timeout_s=0.1), clock=ManualClock())
+    try:
+        link.open()
+        end = time.monotonic() + 3.0
+        while not link.vehicles[0].found and time.monotonic() < end:
+            link.poll()
+            link.wait_readable(0.01)
+        peer.drop_commands = 100
+        t0 = time.monotonic()
+        res = link.set_mode(0, "POSCTL")  # the clock never moves: no retry ever falls due
+        assert res.result is None and res.attempts == 1
+        assert time.monotonic() - t0 < 1.5  # the wall guard (0.55 s here) ended it
+    finally:
+        link.close()
+        peer.stop()
