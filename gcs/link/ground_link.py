@@ -348,6 +348,13 @@ class GroundLink:
         return Measurements(t, quat, omega, x_Q, v_Q, x_l, v_l, q, dq, ages,
                             stale_sources(ages, self.config.telemetry_timeout_s))
 
+    def lost(self, now: float | None = None) -> list[str]:
+        """Vehicles (names) whose last HEARTBEAT is older than ``heartbeat_timeout_s``
+        (never heard counts as lost): the data-link-loss view, as MAVSDK's 3 s."""
+        t = self.clock.now() if now is None else now
+        return [v.name for v in self.vehicles
+                if v.heartbeat_age(t) > self.config.heartbeat_timeout_s]
+
     def time_boot_ms(self) -> int:
         return int(round((self.clock.now() - self._t0) * 1000.0))
 

@@ -123,6 +123,9 @@ def test_staleness_follows_the_given_clock_not_the_wall() -> None:
         clock.advance(0.6)
         m = link.snapshot()
         assert not m.ok and abs(m.ages["vehicle 0.position"] - 0.6) < 1e-9
+        assert link.lost() == []  # heartbeat timeout is 3 s
+        clock.advance(3.0)
+        assert link.lost() == ["vehicle 0"]
     finally:
         link.close()
         peer.stop()
