@@ -41,12 +41,13 @@ class SimResult:
 
 def measure(plant: object) -> Measurement:
     """The plant's true state as a Measurement (perfect sensing in ``sim``)."""
-    state = plant.state
+    state = plant.state  # one snapshot (each property access copies the state)
     has_load = plant.physics.has_load
+    lengths = plant.physics.cable_lengths
     return Measurement(
         t=plant.time,
-        x_quads=plant.quad_positions(),
-        v_quads=plant.quad_velocities(),
+        x_quads=state.quad_positions(lengths),
+        v_quads=state.quad_velocities(lengths),
         quat=np.asarray(state.quat),
         omega=np.asarray(state.omega),
         x_l=np.asarray(state.x_l) if has_load else None,
