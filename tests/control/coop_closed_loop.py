@@ -22,12 +22,15 @@ from gcs.flatness import FlatModel, forward
 
 M_L, M_Q, L, G = 0.5, 1.5, 1.0, 9.80665
 OFFSET = np.array([3.0, -2.0, 2.0])  # paper, section 4 (an offset from the start point)
-COOP_GAINS = dict(k_x=4.0, k_v=4.0, k_q=25.0, k_w=10.0, k_Q=20.0, k_yaw=2.0, inner_weight=10.0)
+# the suggested gains of docs/controller.md (peak thrust 28.8 N < 4 x 8 N from the offset)
+COOP_GAINS = dict(k_x=2.0, k_v=2.5, k_q=12.0, k_w=7.0, k_Q=20.0, k_yaw=2.0, inner_weight=10.0)
+# stiffer gains: settle sooner, for tests about steady-state accuracy on short runs
+STIFF_GAINS = dict(k_x=4.0, k_v=4.0, k_q=25.0, k_w=10.0, k_Q=20.0, k_yaw=2.0, inner_weight=10.0)
 
 
 def config(kind: str, n: int = 2, beta=None, azimuths=None, gains=None, **kw) -> ControllerConfig:
     if gains is None:
-        gains = FreeFlyingGains(k_x=4.0, k_v=4.0, k_Q=20.0, k_yaw=2.0) \
+        gains = FreeFlyingGains(k_x=2.0, k_v=2.5, k_Q=20.0, k_yaw=2.0) \
             if kind.startswith("free-flying") else CooperativeGains(**COOP_GAINS)
     if beta is None:
         beta = (0.0,) if n == 1 else (np.pi / 4,) * n

@@ -3,8 +3,9 @@ loop r' = u): the paper's circle from the offset [3, -2, 2] m (section 4)."""
 
 import numpy as np
 import pytest
-from coop_closed_loop import OFFSET, config, run_coupled, run_free_quad
+from coop_closed_loop import OFFSET, STIFF_GAINS, config, run_coupled, run_free_quad
 
+from gcs.control import CooperativeGains
 from gcs.trajectory import Circle, Helix, Hover
 
 CIRCLE = Circle(2.0, np.pi / 2)
@@ -43,16 +44,17 @@ def test_backstepping_law_makes_cable_plus_inner_lyapunov_non_increasing():
 
 def test_filtered_derivatives_work_but_lose_to_the_analytic_ones():
     # the filters are stateful: the RK4 stages feed them at t, t + dt/2 and t + dt
-    filt = run_coupled(config("cooperative", r_star_derivative="filtered",
-                              filter_time_constant_s=0.02), CIRCLE, 8.0, 0.004,
+    stiff = CooperativeGains(**STIFF_GAINS)
+    filt = run_coupled(config("cooperative", gains=stiff, r_star_derivative="filtered",
+                              filter_time_constant_s=0.02), CIRCLE, 8.0, 0.005,
                        kinematic_inner=True)
     settled = filt.t >= 6.0
     # the paper's Fig. 4 reports ~3.5 mm with a filtered r*'
     assert np.mean(filt.err[settled]) < 0.01
-    ideal_filt = run_coupled(config("cooperative-ideal-thrust",
+    ideal_filt = run_coupled(config("cooperative-ideal-thrust", gains=stiff,
                                     cable_direction_derivative="filtered"), CIRCLE, 8.0,
-                             0.004, kinematic_inner=False)
-    ideal = run_coupled(config("cooperative-ideal-thrust"), CIRCLE, 8.0, 0.004,
+                             0.005, kinematic_inner=False)
+    ideal = run_coupled(config("cooperative-ideal-thrust", gains=stiff), CIRCLE, 8.0, 0.005,
                         kinematic_inner=False)
     e_f = np.mean(ideal_filt.err[settled])
     e_a = np.mean(ideal.err[settled])
