@@ -11,6 +11,7 @@ import signal
 import sys
 import threading
 from collections.abc import Sequence
+from dataclasses import fields
 from typing import NoReturn, TextIO
 
 from .config import DIRECTIONS, DOWNLINK, UPLINK, LinkFaults, ProxyConfig, parse_address
@@ -120,22 +121,14 @@ def main(argv: Sequence[str] | None = None, out: TextIO = sys.stdout) -> int:
 
     stopping = threading.Event()
     previous = signal.signal(signal.SIGTERM, lambda *_: stopping.set())
-    listen = "{}:{}".format(*proxy.listen_address)
-    vehicle_side = "{}:{}".format(*proxy.vehicle_side_address)
-    print(f"listening on {listen}, forwarding to {args.forward} from {vehicle_side}; "
-          f"{UPLINK}: {config.uplink}; {DOWNLINK}: {config.downlink}", file=out, flush=True)
-    proxy.start()
-    clock = proxy.clock
-    next_report = args.stats_interval
     try:
-        while not (args.duration and clock.now() >= args.duration):
-            deadlines = [t for t in (next_report, args.duration) if t > 0]
-            timeout = max(0.0, min(deadlines) - clock.now()) if deadlines else None
-            if stopping.wait(timeout):
-                break
-            if args.stats_interval and clock.now() >= next_report:
-                _report(proxy, out, f"{clock.now():7.1f}s")
-                next_report += args.stats_interval
+        proxy.start()
+        listen = "{}:{}".format(*proxy.listen_address)
+        vehicle_side = "{}:{}".format(*proxy.vehicle_side_address)
+        print(f"listening on {listen}, forwarding to {args.forward} from {vehicle_side}; "
+              f"{UPLINK}: {_describe(config.uplink)}; {DOWNLINK}: {_describe(config.downlink)}",
+              file=out, flush=True)
+        _serve(proxy, args, out, stopping)
     except KeyboardInterrupt:
         pass
     finally:
@@ -143,3 +136,25 @@ def main(argv: Sequence[str] | None = None, out: TextIO = sys.stdout) -> int:
         signal.signal(signal.SIGTERM, previous)
     _report(proxy, out, "final")
     return EXIT_OK
+
+
+def _serve(proxy: LinkFaultProxy, args: argparse.Namespace, out: TextIO,
+           stopping: threading.Event) -> None:
+    clock = proxy.clock
+    next_report = args.stats_interval
+    while not (args.duration and clock.now() >= args.duration):
+        deadlines = [t for t in (next_report, args.duration) if t > 0]
+        timeout = max(0.0, min(deadlines) - clock.now()) if deadlines else None
+        if stopping.wait(timeout):
+            return
+        if args.stats_interval and clock.now() >= next_report:
+            _report(proxy, out, f"{clock.now():7.1f}s")
+            next_report += args.stats_interval
+
+
+def _describe(faults: LinkFaults) -> str:
+    if faults.is_clean:
+        return "clean"
+    default = LinkFaults()
+    return " ".join(f"{f.name}={getattr(faults, f.name)}" for f in fields(LinkFaults)
+                    if getattr(faults, f.name) != getattr(default, f.name))

@@ -17,9 +17,9 @@ def make_link() -> Iterator:
     def factory(uplink: LinkFaults | None = None, downlink: LinkFaults | None = None,
                 clock: object | None = None, **config) -> Link:
         ground, vehicle = udp_socket(), udp_socket()
-        cfg = ProxyConfig(listen=("127.0.0.1", 0), forward=vehicle.getsockname(),
-                          uplink=uplink or LinkFaults(), downlink=downlink or LinkFaults(),
-                          **config)
+        config.setdefault("forward", vehicle.getsockname())
+        cfg = ProxyConfig(listen=("127.0.0.1", 0), uplink=uplink or LinkFaults(),
+                          downlink=downlink or LinkFaults(), **config)
         link = Link(LinkFaultProxy(cfg, clock=clock), ground, vehicle)
         made.append(link)
         return link
