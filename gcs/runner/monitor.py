@@ -6,6 +6,7 @@ value and the time; the runner aborts on it (``sim`` exit code 1).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -35,6 +36,9 @@ class SafetyMonitor:
     def __init__(self, limits: SafetyLimits) -> None:
         self.limits = limits
         self._saturated_since: dict[int, float] = {}
+        fenced = limits.geofence_min is not None and limits.geofence_max is not None
+        self._fence_lo = np.array(limits.geofence_min) if fenced else None
+        self._fence_hi = np.array(limits.geofence_max) if fenced else None
 
     def check(self, m: Measurement, rec: CycleRecord) -> str | None:
         lim = self.limits
@@ -48,25 +52,28 @@ class SafetyMonitor:
         if rec.tilt_deg[i] > lim.max_tilt_deg:
             return (f"vehicle {i}: tilt {rec.tilt_deg[i]:.1f} deg above the maximum "
                     f"{lim.max_tilt_deg:g} deg at t = {t:.3f} s")
-        for i, T in enumerate(rec.thrust_n):
+        for i, T in enumerate(rec.thrust_n.tolist()):
             if T >= lim.max_thrust_n[i]:
                 start = self._saturated_since.setdefault(i, t)
                 if t - start >= lim.saturation_time_s:
                     return (f"vehicle {i}: thrust saturated at {lim.max_thrust_n[i]:g} N "
                             f"for {t - start:.2f} s (limit {lim.saturation_time_s:g} s) "
                             f"at t = {t:.3f} s")
-            else:
+            elif self._saturated_since:
                 self._saturated_since.pop(i, None)
-        err = float(np.linalg.norm(rec.x_l - rec.x_ld))
+        d = rec.x_l - rec.x_ld
+        err = math.sqrt(float(d @ d))
         if err > lim.max_load_error_m:
             return (f"load error {err:.3f} m above the maximum {lim.max_load_error_m:g} m "
                     f"at t = {t:.3f} s")
-        if lim.geofence_min is not None and lim.geofence_max is not None:
-            lo, hi = np.array(lim.geofence_min), np.array(lim.geofence_max)
-            bodies = [("load", m.x_l)] if m.x_l is not None else []
-            bodies += [(f"vehicle {i}", x) for i, x in enumerate(m.x_quads)]
-            for name, x in bodies:
-                if np.any(x < lo) or np.any(x > hi):
-                    return (f"{name}: position [{x[0]:.2f}, {x[1]:.2f}, {x[2]:.2f}] m outside "
-                            f"the geofence at t = {t:.3f} s")
+        if self._fence_lo is not None:
+            bodies = m.x_quads if m.x_l is None else np.vstack([m.x_l[None, :], m.x_quads])
+            outside = np.any((bodies < self._fence_lo) | (bodies > self._fence_hi), axis=1)
+            if outside.any():
+                k = int(np.argmax(outside))
+                name = f"vehicle {k}" if m.x_l is None else ("load" if k == 0
+                                                              else f"vehicle {k - 1}")
+                x = bodies[k]
+                return (f"{name}: position [{x[0]:.2f}, {x[1]:.2f}, {x[2]:.2f}] m outside "
+                        f"the geofence at t = {t:.3f} s")
         return None
