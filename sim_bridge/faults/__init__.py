@@ -8,7 +8,15 @@ See ``docs/reliability.md``.
 """
 
 from .channel import Delivery, FaultChannel
-from .config import DIRECTIONS, DOWNLINK, UPLINK, LinkFaults, ProxyConfig, parse_address
+from .config import (
+    DIRECTIONS,
+    DOWNLINK,
+    UPLINK,
+    LinkFaults,
+    ProxyConfig,
+    faults_per_direction,
+    parse_address,
+)
 from .counters import FaultCounters
 from .proxy import Clock, LinkFaultProxy, WallClock
 
@@ -24,5 +32,6 @@ __all__ = [
     "LinkFaults",
     "ProxyConfig",
     "WallClock",
+    "faults_per_direction",
     "parse_address",
 ]

@@ -133,6 +133,25 @@ class LinkFaults:
             raise ValueError(f"{where}.{exc}") from None
 
 
+def faults_per_direction(
+    values: Mapping[str, Any], where: str = "faults"
+) -> tuple[LinkFaults, LinkFaults]:
+    """``(uplink, downlink)`` from one mapping: top-level settings apply to both
+    directions, optional ``uplink:`` / ``downlink:`` sub-mappings override them,
+    e.g. ``{"loss": 0.05, "downlink": {"delay_s": 0.02}}``."""
+    if not isinstance(values, Mapping):
+        raise ValueError(f"{where}: must be a mapping, got {type(values).__name__}")
+    common = {k: v for k, v in values.items() if k not in DIRECTIONS}
+    LinkFaults.from_mapping(common, where)  # names a bad shared setting at its own place
+    pair = []
+    for name in DIRECTIONS:
+        own = values.get(name, {})
+        # Every field validates alone, so a valid override of valid settings is valid.
+        LinkFaults.from_mapping(own, f"{where}.{name}")
+        pair.append(LinkFaults.from_mapping({**common, **own}, f"{where}.{name}"))
+    return pair[0], pair[1]
+
+
 def parse_address(text: str, name: str) -> Address:
     """``"host:port"`` -> ``(ip, port)``, resolving the host once."""
     host, sep, port_text = text.rpartition(":")

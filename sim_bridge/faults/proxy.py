@@ -18,6 +18,7 @@ and socket errors are counted (``send_errors``) rather than raised.
 
 from __future__ import annotations
 
+import math
 import select
 import socket
 import threading
@@ -126,6 +127,8 @@ class LinkFaultProxy:
                 return 0
             if now is None:
                 now = self.clock.now()
+            if not isinstance(now, int | float) or not math.isfinite(now):
+                raise ValueError(f"now: must be a finite time in seconds, got {now!r}")
             self._read(self._ground_sock, now, from_ground_socket=True)
             self._read(self._vehicle_sock, now, from_ground_socket=False)
             sent = self._send_due(UPLINK, now, self._vehicle_sock, self.config.forward)

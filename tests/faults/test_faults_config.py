@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from sim_bridge.faults import LinkFaultProxy, LinkFaults, ProxyConfig
+from sim_bridge.faults import LinkFaultProxy, LinkFaults, ProxyConfig, faults_per_direction
 
 LOOP = ("127.0.0.1", 0)
 
@@ -78,3 +78,21 @@ def test_nothing_binds_beyond_loopback_unless_asked():
         assert proxy.vehicle_side_address[0] == "127.0.0.1"
     remote = ProxyConfig(listen=("0.0.0.0", 0), forward=("127.0.0.1", 14580), allow_remote=True)
     assert remote.listen == ("0.0.0.0", 0)
+
+
+def test_faults_per_direction_shares_and_overrides():
+    up, down = faults_per_direction({"loss": 0.1, "seed": 3, "downlink": {"delay_s": 0.02}})
+    assert up == LinkFaults(loss=0.1, seed=3)
+    assert down == LinkFaults(loss=0.1, seed=3, delay_s=0.02)
+    with pytest.raises(ValueError, match=r"^faults\.downlink\.delay: unknown"):
+        faults_per_direction({"downlink": {"delay": 0.02}})
+    with pytest.raises(ValueError, match=r"^mission\.faults\.jitter_s: must be"):
+        faults_per_direction({"jitter_s": -1}, where="mission.faults")
+    with pytest.raises(ValueError, match=r"^faults\.uplink: must be a mapping"):
+        faults_per_direction({"uplink": 0.1})
+
+
+def test_pump_rejects_a_non_finite_time():
+    with LinkFaultProxy(ProxyConfig(listen=LOOP, forward=("127.0.0.1", 14580))) as proxy:
+        with pytest.raises(ValueError, match=r"^now:"):
+            proxy.pump(float("nan"))

@@ -91,10 +91,14 @@ def test_hostile_datagrams_from_both_sides_never_break_it(make_link):
         drain(link.ground)
     c = link.proxy.counters()
     assert c["uplink"].received == c["downlink"].received == len(sizes)
-    # Still a working link afterwards.
-    clock.t += 1.0
+    clock.t += 1.0  # everything delayed or held is due now
     link.proxy.pump()
     drain(link.vehicle)
+    for d in link.proxy.counters().values():  # every copy accounted for
+        gone = d.sent + d.send_errors + d.no_peer + d.blacked_out + d.dropped + d.overflow
+        assert gone == d.received + d.duplicated
+    assert link.proxy.next_due() is None
+    # Still a working link afterwards.
     clean = make_link(clock=clock)
     clean.up(b"")
     clean.up(bytes(UDP_MAX))
