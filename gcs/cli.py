@@ -134,11 +134,34 @@ def _run_sim(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# --- tui -----------------------------------------------------------------------------
+def _configure_tui(p: argparse.ArgumentParser) -> None:
+    p.add_argument("paths", nargs="*", type=Path, metavar="PATH",
+                   help="mission files or folders (default mission_configs/), or a run "
+                        "directory to replay")
+    p.add_argument("--connect", action="append", default=[], metavar="URL",
+                   help="default connection string of a real vehicle (repeat per vehicle)")
+    p.add_argument("--duration", type=_positive_float, metavar="S",
+                   help="override every mission's duration_s")
+    p.add_argument("--runs", type=Path, default=Path("runs"), metavar="DIR",
+                   help="where runs are written and looked for (default runs/)")
+    p.add_argument("--no-plots", action="store_true", help="sim runs skip the PNG plots")
+
+
+def _run_tui(args: argparse.Namespace) -> int:
+    from gcs.tui import run_tui, settings_from
+
+    return run_tui(settings_from(args.paths, runs_dir=args.runs, duration_s=args.duration,
+                                 connect=tuple(args.connect), plots=not args.no_plots))
+
+
 COMMANDS: list[Command] = [
     Command("check", "preflight feasibility of a mission from flatness", _configure_check,
             _run_check),
     Command("sim", "simulate a mission in-process (controller + emulated PX4 + physics)",
             _configure_sim, _run_sim),
+    Command("tui", "terminal mission launcher: missions, preflight, live flight, replay",
+            _configure_tui, _run_tui),
 ]
 
 

@@ -1,0 +1,158 @@
+"""What a run screen shows, folded from the run's files: one ``RunModel`` per run.
+
+Live runs feed it from followers (``gcs.tui.sources``); replays feed it the same
+rows at the replay's pace. Column names are those of ``gcs.runner.recorder``;
+a missing column reads as NaN, so a partial or older log still shows.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+from .vehicles import VehicleTracker
+
+# Fields that may carry the state-machine phase / the message of an event line.
+PHASE_KEYS = ("phase", "state", "to")
+MESSAGE_KEYS = ("message", "event", "reason", "detail", "msg")
+TIME_KEYS = ("t", "time", "mission_time", "elapsed")
+
+
+@dataclass(frozen=True)
+class ModelSettings:
+    """history: rows kept for the plots. events: event-log lines kept."""
+
+    history: int = 6000
+    events: int = 500
+
+
+@dataclass
+class Series:
+    t: deque[float]
+    values: dict[str, deque[float]] = field(default_factory=dict)
+
+
+def event_text(obj: dict[str, Any]) -> str:
+    """One log line of an events.jsonl object, whatever its exact keys."""
+    parts: list[str] = []
+    for key in PHASE_KEYS:
+        if key in obj:
+            src = obj.get("from")
+            parts.append(f"{src} -> {obj[key]}" if src is not None and key == "to"
+                         else f"{key} {obj[key]}")
+            break
+    for key in MESSAGE_KEYS:
+        if key in obj and obj[key] not in (None, ""):
+            parts.append(str(obj[key]))
+            break
+    if not parts:
+        parts = [f"{k}={v}" for k, v in obj.items() if k not in TIME_KEYS]
+    return ": ".join(parts)
+
+
+def event_time(obj: dict[str, Any]) -> float | None:
+    for key in TIME_KEYS:
+        value = obj.get(key)
+        if isinstance(value, int | float):
+            return float(value)
+    return None
+
+
+class RunModel:
+    """Latest values, plot history, phase, events and result of one run."""
+
+    def __init__(self, n: int, duration_s: float, names: list[str], ground_sysid: int,
+                 settings: ModelSettings | None = None) -> None:
+        s = settings or ModelSettings()
+        self.n = n
+        self.names = names
+        self.duration_s = duration_s
+        self.latest: dict[str, float] = {}
+        keys = ["e_l_norm"] + [f"T_{i}" for i in range(n)] + [f"thrust_norm_{i}"
+                                                             for i in range(n)]
+        self.series = Series(deque(maxlen=s.history),
+                             {k: deque(maxlen=s.history) for k in keys})
+        self.phase = "-"
+        self.events: deque[str] = deque(maxlen=s.events)
+        self.new_events: list[str] = []
+        self.tracker = VehicleTracker(ground_sysid)
+        self.last_tlog_time = math.nan
+        self.rows = 0
+        self.exit_code: int | None = None
+        self.metrics: dict[str, Any] | None = None
+
+    # --- input --------------------------------------------------------------------
+    def add_row(self, row: dict[str, float]) -> None:
+        self.latest = row
+        self.rows += 1
+        self.series.t.append(row.get("t", math.nan))
+        for key, values in self.series.values.items():
+            values.append(row.get(key, math.nan))
+
+    def add_event(self, obj: dict[str, Any]) -> None:
+        for key in PHASE_KEYS:
+            if key in obj and isinstance(obj[key], str):
+                self.phase = obj[key]
+                break
+        t = event_time(obj)
+        self.log(event_text(obj), t)
+
+    def add_tlog(self, unix_time: float, msg: object) -> None:
+        self.last_tlog_time = unix_time
+        line = self.tracker.feed(unix_time, msg)
+        if line:
+            self.log(line)
+
+    def log(self, text: str, t: float | None = None) -> None:
+        line = f"{t:7.2f}  {text}" if t is not None else f"{'':7}  {text}"
+        self.events.append(line)
+        self.new_events.append(line)
+
+    def take_new_events(self) -> list[str]:
+        out, self.new_events = self.new_events, []
+        return out
+
+    # --- views --------------------------------------------------------------------
+    @property
+    def elapsed(self) -> float:
+        return self.latest.get("t", 0.0) if self.latest else 0.0
+
+    @property
+    def remaining(self) -> float:
+        return max(self.duration_s - self.elapsed, 0.0)
+
+    def value(self, key: str) -> float:
+        return self.latest.get(key, math.nan)
+
+    def tensions(self) -> list[float]:
+        return [self.value(f"T_{i}") for i in range(self.n)]
+
+    def vehicle_rows(self, now: float | None) -> list[dict[str, Any]]:
+        """One dict per vehicle: name, link age (s, NaN unknown), mode, armed,
+        battery %, thrust %, tilt deg. MAVLink telemetry when there is some, else
+        the commanded thrust and tilt of the time series."""
+        seen = self.tracker.ordered()
+        rows = []
+        count = max(self.n, len(seen))
+        for i in range(count):
+            v = seen[i] if i < len(seen) else None
+            name = self.names[i] if i < len(self.names) else f"sys {v.sysid}"
+            thrust = v.thrust_pct if v is not None else math.nan
+            tilt = v.tilt_deg if v is not None else math.nan
+            if math.isnan(thrust):
+                thrust = 100.0 * self.value(f"thrust_norm_{i}")
+            if math.isnan(tilt):
+                tilt = self.value(f"tilt_{i}_deg")
+            rows.append({
+                "name": name if v is None else f"{name} ({v.sysid})",
+                "link": (v.link_age(now) if v is not None and now is not None
+                         else math.nan),
+                "mode": v.mode if v is not None else "-",
+                "armed": v.armed if v is not None else None,
+                "battery": v.battery_pct if v is not None else math.nan,
+                "thrust": thrust,
+                "tilt": tilt,
+            })
+        return rows

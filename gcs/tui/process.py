@@ -1,0 +1,175 @@
+"""The flight process: ``python -m gcs sim|fly MISSION --out DIR`` as a child.
+
+Running the flight in its own process means a hung link can never freeze the UI,
+and the abort is a signal: ``fly`` (and ``sim``) turn SIGINT into the abort to all
+vehicles. If the child does not exit within ``AbortPolicy.repeat_after_s`` it gets
+SIGINT again, then SIGTERM, then SIGKILL (to its whole process group, so an
+embedded bridge goes too). Escalation advances in ``poll()``, driven by the UI's
+timer, with time read from a clock object.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO
+
+from gcs.runner.clock import Clock, WallClock
+
+# Exit codes of ``cooplift sim|fly`` (the ground-station issue).
+EXIT_MEANING = {0: "completed", 1: "aborted", 2: "invalid mission", 3: "link failure"}
+
+
+@dataclass(frozen=True)
+class AbortPolicy:
+    """Seconds after the first SIGINT at which to escalate."""
+
+    repeat_after_s: float = 3.0  # second SIGINT
+    term_after_s: float = 6.0  # SIGTERM to the process group
+    kill_after_s: float = 9.0  # SIGKILL to the process group
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.repeat_after_s < self.term_after_s < self.kill_after_s:
+            raise ValueError("AbortPolicy: expected 0 < repeat_after_s < term_after_s "
+                             "< kill_after_s")
+
+
+@dataclass(frozen=True)
+class RunRequest:
+    """What to launch. mode: 'sim' or 'fly'; connect: connection strings (fly
+    against given vehicles; empty: the embedded bridge)."""
+
+    mode: str
+    mission: Path
+    out_dir: Path
+    duration_s: float | None = None
+    connect: tuple[str, ...] = ()
+    plots: bool = True
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("sim", "fly"):
+            raise ValueError(f"mode: expected 'sim' or 'fly', got {self.mode!r}")
+        if self.connect and self.mode != "fly":
+            raise ValueError("connect: connection strings are for mode 'fly'")
+
+    @property
+    def real_vehicles(self) -> bool:
+        return bool(self.connect)
+
+    def argv(self, python: str = sys.executable) -> list[str]:
+        args = [python, "-m", "gcs", self.mode, str(self.mission), "--out", str(self.out_dir)]
+        if self.duration_s is not None:
+            args += ["--duration", f"{self.duration_s:g}"]
+        if self.mode == "sim":
+            args.append("--quiet")
+            if not self.plots:
+                args.append("--no-plots")
+        for url in self.connect:
+            args += ["--connect", url]
+        return args
+
+
+class FlightProcess:
+    """One child process and its abort escalation."""
+
+    def __init__(self, request: RunRequest, clock: Clock | None = None,
+                 policy: AbortPolicy | None = None, argv: list[str] | None = None) -> None:
+        self.request = request
+        self.clock = clock or WallClock()
+        self.policy = policy or AbortPolicy()
+        self.argv = argv if argv is not None else request.argv()
+        self.proc: subprocess.Popen[bytes] | None = None
+        self.abort_started: float | None = None
+        self.signals_sent: list[str] = []
+        self._logs: list[IO[bytes]] = []
+
+    @property
+    def stderr_path(self) -> Path:
+        return self.request.out_dir / "stderr.txt"
+
+    @property
+    def stdout_path(self) -> Path:
+        return self.request.out_dir / "stdout.txt"
+
+    def start(self) -> None:
+        self.request.out_dir.mkdir(parents=True, exist_ok=True)
+        out = self.stdout_path.open("wb")
+        err = self.stderr_path.open("wb")
+        self._logs = [out, err]
+        # Own session: a Ctrl-C typed at the terminal is the UI's to handle, and
+        # the whole group can be terminated at the end of an escalation.
+        self.proc = subprocess.Popen(self.argv, stdin=subprocess.DEVNULL, stdout=out,
+                                     stderr=err, start_new_session=True)
+
+    @property
+    def pid(self) -> int | None:
+        return self.proc.pid if self.proc is not None else None
+
+    @property
+    def running(self) -> bool:
+        return self.proc is not None and self.proc.poll() is None
+
+    @property
+    def aborting(self) -> bool:
+        return self.abort_started is not None and self.running
+
+    def _signal(self, sig: signal.Signals, group: bool) -> None:
+        if not self.running:
+            return
+        try:
+            if group:
+                os.killpg(self.proc.pid, sig)
+            else:
+                self.proc.send_signal(sig)
+        except ProcessLookupError:
+            return
+        self.signals_sent.append(sig.name)
+
+    def abort(self) -> None:
+        """Ask the flight to abort (SIGINT); repeated calls do not restart the clock."""
+        if not self.running:
+            return
+        if self.abort_started is None:
+            self.abort_started = self.clock.now()
+            self._signal(signal.SIGINT, group=False)
+
+    def poll(self) -> int | None:
+        """Exit code once exited, else None; advances an abort's escalation."""
+        if self.proc is None:
+            return None
+        code = self.proc.poll()
+        if code is not None:
+            self._close_logs()
+            return code
+        if self.abort_started is not None:
+            waited = self.clock.now() - self.abort_started
+            p = self.policy
+            steps = [(p.repeat_after_s, signal.SIGINT, False), (p.term_after_s,
+                     signal.SIGTERM, True), (p.kill_after_s, signal.SIGKILL, True)]
+            for k, (after, sig, group) in enumerate(steps, start=1):
+                if waited >= after and len(self.signals_sent) == k:
+                    self._signal(sig, group)
+        return None
+
+    def stderr_tail(self, lines: int = 5) -> list[str]:
+        try:
+            text = self.stderr_path.read_text(encoding="utf-8", errors="replace")
+        except FileNotFoundError:
+            return []
+        return [ln for ln in text.splitlines() if ln.strip()][-lines:]
+
+    def _close_logs(self) -> None:
+        for f in self._logs:
+            f.close()
+        self._logs = []
+
+    def kill(self) -> None:
+        """Last resort when the UI itself goes away."""
+        self._signal(signal.SIGKILL, group=True)
+        if self.proc is not None:
+            self.proc.wait()
+        self._close_logs()

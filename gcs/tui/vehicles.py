@@ -1,0 +1,109 @@
+"""Per-vehicle status as seen in the MAVLink traffic of a flight (``flight.tlog``).
+
+HEARTBEAT -> mode, armed, link age; SYS_STATUS / BATTERY_STATUS -> battery;
+ATTITUDE -> tilt; SET_ATTITUDE_TARGET sent by the ground station -> thrust %.
+COMMAND_LONG / COMMAND_ACK and STATUSTEXT become event-log lines.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from gcs.link.px4_modes import mode_name
+
+_ARMED = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+_NOT_A_VEHICLE = (mavlink.MAV_TYPE_GCS, mavlink.MAV_TYPE_ONBOARD_CONTROLLER)
+
+
+@dataclass
+class VehicleStatus:
+    """What the operator sees of one vehicle. NaN / None: not seen yet."""
+
+    sysid: int
+    mode: str = "?"
+    armed: bool | None = None
+    last_heartbeat: float = math.nan  # Unix s (tlog stamp)
+    battery_pct: float = math.nan
+    battery_v: float = math.nan
+    thrust_pct: float = math.nan
+    tilt_deg: float = math.nan
+
+    def link_age(self, now: float) -> float:
+        return now - self.last_heartbeat
+
+
+def _cmd_name(command: int) -> str:
+    entry = mavlink.enums["MAV_CMD"].get(command)
+    return entry.name.removeprefix("MAV_CMD_") if entry is not None else str(command)
+
+
+def _result_name(result: int) -> str:
+    entry = mavlink.enums["MAV_RESULT"].get(result)
+    return entry.name.removeprefix("MAV_RESULT_") if entry is not None else str(result)
+
+
+class VehicleTracker:
+    """Folds tlog messages into ``VehicleStatus`` per system id.
+
+    ``ground_sysid`` is the ground station's own id (the mission's
+    ``connections.own_sysid``): its frames are what was sent, not telemetry.
+    """
+
+    def __init__(self, ground_sysid: int) -> None:
+        self.ground_sysid = ground_sysid
+        self.vehicles: dict[int, VehicleStatus] = {}
+
+    def _vehicle(self, sysid: int) -> VehicleStatus:
+        if sysid not in self.vehicles:
+            self.vehicles[sysid] = VehicleStatus(sysid)
+        return self.vehicles[sysid]
+
+    def ordered(self) -> list[VehicleStatus]:
+        return [self.vehicles[k] for k in sorted(self.vehicles)]
+
+    def feed(self, unix_time: float, msg: object) -> str | None:
+        """Take one message; returns an event-log line when it is worth one."""
+        if msg is None:
+            return None
+        kind = msg.get_type()
+        src = msg.get_srcSystem()
+        if src == self.ground_sysid:
+            return self._sent(kind, msg)
+        if kind == "HEARTBEAT":
+            if msg.type in _NOT_A_VEHICLE or msg.autopilot == mavlink.MAV_AUTOPILOT_INVALID:
+                return None
+            v = self._vehicle(src)
+            was_armed = v.armed
+            v.last_heartbeat = unix_time
+            v.mode = mode_name(msg.custom_mode)
+            v.armed = bool(msg.base_mode & _ARMED)
+            if was_armed is not None and was_armed != v.armed:
+                return f"vehicle {src}: {'ARMED' if v.armed else 'disarmed'} ({v.mode})"
+        elif kind == "SYS_STATUS" and src in self.vehicles:
+            v = self.vehicles[src]
+            if msg.battery_remaining >= 0:
+                v.battery_pct = float(msg.battery_remaining)
+            if msg.voltage_battery != 0xFFFF:
+                v.battery_v = msg.voltage_battery / 1000.0
+        elif kind == "BATTERY_STATUS" and src in self.vehicles:
+            if msg.battery_remaining >= 0:
+                self.vehicles[src].battery_pct = float(msg.battery_remaining)
+        elif kind == "ATTITUDE" and src in self.vehicles:
+            c = math.cos(msg.roll) * math.cos(msg.pitch)
+            self.vehicles[src].tilt_deg = math.degrees(math.acos(max(-1.0, min(1.0, c))))
+        elif kind == "COMMAND_ACK":
+            return f"vehicle {src}: {_cmd_name(msg.command)} {_result_name(msg.result)}"
+        elif kind == "STATUSTEXT":
+            return f"vehicle {src}: {msg.text.rstrip(chr(0))}"
+        return None
+
+    def _sent(self, kind: str, msg: object) -> str | None:
+        if kind == "SET_ATTITUDE_TARGET":
+            self._vehicle(msg.target_system).thrust_pct = 100.0 * float(msg.thrust)
+        elif kind == "COMMAND_LONG":
+            return (f"-> vehicle {msg.target_system}: {_cmd_name(msg.command)} "
+                    f"({msg.param1:g}, {msg.param2:g})")
+        return None

@@ -1,0 +1,137 @@
+"""Widgets of the run screen: status line, vehicle table, load numbers, live
+plots (plotext through ``textual-plotext``), results."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from textual.widgets import DataTable, Static
+from textual_plotext import PlotextPlot
+
+from .model import RunModel
+
+
+@dataclass(frozen=True)
+class PlotSettings:
+    """window_s: seconds of history plotted; max_points: samples per curve
+    (decimated to about the widget's width)."""
+
+    window_s: float = 30.0
+    max_points: int = 200
+
+
+def fmt(value: float | None, spec: str = ".2f", unit: str = "") -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return f"{value:{spec}}{unit}"
+
+
+def link_text(age: float, stale_after_s: float) -> str:
+    if not math.isfinite(age):
+        return "-"
+    return f"[red]LOST {age:.1f}s[/]" if age > stale_after_s else f"[green]ok {age:.1f}s[/]"
+
+
+class VehicleTable(DataTable):
+    COLUMNS = ("vehicle", "link", "mode", "armed", "batt", "thrust", "tilt")
+
+    def on_mount(self) -> None:
+        self.cursor_type = "none"
+        self.zebra_stripes = True
+        self.add_columns(*self.COLUMNS)
+
+    def show(self, rows: list[dict[str, Any]], stale_after_s: float) -> None:
+        self.clear()
+        for r in rows:
+            armed = {True: "[b yellow]ARMED[/]", False: "no", None: "-"}[r["armed"]]
+            self.add_row(r["name"], link_text(r["link"], stale_after_s), r["mode"], armed,
+                         fmt(r["battery"], ".0f", "%"), fmt(r["thrust"], ".0f", "%"),
+                         fmt(r["tilt"], ".1f", "°"))
+
+
+class LoadPanel(Static):
+    def show(self, model: RunModel) -> None:
+        e = [model.value(f"e_l_{a}") for a in "xyz"]
+        tensions = " ".join(fmt(t, ".2f") for t in model.tensions())
+        self.update(f"load error [b]{fmt(model.value('e_l_norm'), '.3f')}[/] m "
+                    f"({', '.join(fmt(v, '+.2f') for v in e)})  "
+                    f"tensions [b]{tensions}[/] N  V {fmt(model.value('V_total'), '.3g')}")
+
+
+def _window(t: list[float], ys: list[list[float]], settings: PlotSettings
+            ) -> tuple[list[float], list[list[float]]]:
+    if not t:
+        return [], [[] for _ in ys]
+    start = 0
+    t_end = t[-1]
+    while start < len(t) and t[start] < t_end - settings.window_s:
+        start += 1
+    step = max(1, (len(t) - start) // settings.max_points)
+    idx = range(start, len(t), step)
+    return [t[i] for i in idx], [[y[i] for i in idx] for y in ys]
+
+
+class SeriesPlot(PlotextPlot):
+    """One plot of model series against time."""
+
+    def __init__(self, title: str, keys: list[str], labels: list[str],
+                 settings: PlotSettings, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.title_text = title
+        self.keys = keys
+        self.labels = labels
+        self.settings = settings
+
+    def draw(self, model: RunModel) -> None:
+        t = list(model.series.t)
+        ys = [list(model.series.values.get(k, [])) for k in self.keys]
+        t, ys = _window(t, ys, self.settings)
+        plt = self.plt
+        plt.clear_data()
+        plt.clear_figure()
+        plt.title(self.title_text)
+        for y, label in zip(ys, self.labels, strict=True):
+            pts = [(a, b) for a, b in zip(t, y, strict=False) if math.isfinite(b)]
+            if pts:
+                plt.plot([p[0] for p in pts], [p[1] for p in pts],
+                         label=label if len(self.labels) > 1 else None, marker="braille")
+        self.refresh()
+
+
+class StatusLine(Static):
+    pass
+
+
+def results_text(model: RunModel, out_dir: Path, plots: list[Path]) -> str:
+    m = model.metrics or {}
+    keys = [("final_load_error_m", "final error", ".3f", " m"),
+            ("mean_load_error_m", "mean", ".3f", " m"),
+            ("max_load_error_m", "max", ".3f", " m"),
+            ("convergence_time_s", "converged at", ".2f", " s"),
+            ("min_tension_n", "min tension", ".2f", " N"),
+            ("max_thrust_n", "max thrust", ".2f", " N"),
+            ("max_tilt_deg", "max tilt", ".1f", "°")]
+    parts = []
+    for key, label, spec, unit in keys:
+        if key not in m:
+            continue
+        value = m[key]
+        if value is None:
+            text = "never" if key == "convergence_time_s" else "-"
+        else:
+            text = fmt(float(value), spec, unit)
+        parts.append(f"{label} {text}")
+    lines = ["[b]results[/] " + (", ".join(parts) if parts else "no metrics.json")]
+    if m.get("abort_reason"):
+        lines.append(f"[red]abort: {m['abort_reason']}[/]")
+    lines.append(f"logs: {out_dir}")
+    if plots:
+        lines.append("plots: " + ", ".join(p.name for p in plots))
+    return "\n".join(lines)
+
+
+class ResultPanel(Static):
+    pass
