@@ -65,7 +65,7 @@ class AutopilotConfig:
     initial_armed: bool = True
     ground_start: bool = False
     ready_delay_s: float = 0.0
-    control_rate_hz: float = 250.0
+    control_rate_hz: float = 100.0  # commander, land detector, position control
     land_detect_time_s: float = 5.0
     failsafe_sink_speed: float = 0.8  # m/s: POSCTL without sticks, as PX4 SITL sank
     takeoff_altitude: float = 2.5  # m above home (MIS_TAKEOFF_ALT)

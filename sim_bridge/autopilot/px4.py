@@ -10,6 +10,7 @@ the choices made where it is silent are listed in ``docs/bridge.md``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -176,18 +177,20 @@ class EmulatedPX4:
         attitude_used = not mask & ATTITUDE_IGNORE
         if not (rates_used or attitude_used):
             return  # carries neither attitude nor rates: not a keep-alive
-        rates = np.array([msg.body_roll_rate, msg.body_pitch_rate, msg.body_yaw_rate], float)
-        q = np.array(msg.q, float)
-        if not (np.all(np.isfinite(rates)) and np.isfinite(msg.thrust)):
+        r, p, y, t = msg.body_roll_rate, msg.body_pitch_rate, msg.body_yaw_rate, msg.thrust
+        if not (math.isfinite(r) and math.isfinite(p) and math.isfinite(y) and math.isfinite(t)):
             return
-        if attitude_used and not (np.all(np.isfinite(q)) and np.linalg.norm(q) > 0.5):
+        q = msg.q
+        qn = math.sqrt(sum(c * c for c in q)) if all(math.isfinite(c) for c in q) else 0.0
+        if attitude_used and not qn > 0.5:
             return
         # PX4 v1.16 used the thrust field (thrust_body ignored) and gave zero thrust
         # with THROTTLE_IGNORE (the capture, case 10).
-        thrust = 0.0 if mask & THROTTLE_IGNORE else float(np.clip(msg.thrust, 0.0, 1.0))
+        thrust = 0.0 if mask & THROTTLE_IGNORE else min(max(t, 0.0), 1.0)
         if mask & YAW_RATE_IGNORE and not mask & ROLL_RATE_IGNORE:
-            rates[2] = 0.0
-        self.setpoint = OffboardSetpoint(now, mask, q / max(np.linalg.norm(q), 1e-9), rates, thrust)
+            y = 0.0
+        q = np.array(q) / qn if qn > 0.5 else np.array([1.0, 0.0, 0.0, 0.0])
+        self.setpoint = OffboardSetpoint(now, mask, q, np.array([r, p, y]), thrust)
         self.last_keepalive = now
         if self.mode is Mode.OFFBOARD and self.armed:
             self._apply_offboard()
@@ -391,7 +394,7 @@ class EmulatedPX4:
 
     def _battery(self, dt: float) -> None:
         b = self.cfg.battery
-        thrust = float(np.sum(self.sample.motor_thrust))
+        thrust = float(self.sample.motor_thrust.sum())
         current = b.idle_current_a + b.current_per_newton_a * thrust
         self.battery_used_ah += current * dt / 3600.0
         self.battery_current = current

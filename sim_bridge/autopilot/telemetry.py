@@ -66,6 +66,10 @@ class StreamSchedule:
         self.defaults = {name: interval_us(hz) for name, hz in rates.items()}
         self.intervals: dict[str, int] = dict(self.defaults)
         self.next_due: dict[str, int] = {n: start_us for n, i in self.intervals.items() if i > 0}
+        self._earliest: int | None = min(self.next_due.values()) if self.next_due else None
+
+    def _refresh(self) -> None:
+        self._earliest = min(self.next_due.values()) if self.next_due else None
 
     def set_interval(self, name: str, interval: int, now_us: int) -> None:
         """MAVLink semantics: -1 stop, 0 default, > 0 microseconds."""
@@ -76,15 +80,18 @@ class StreamSchedule:
             self.next_due[name] = now_us
         else:
             self.next_due.pop(name, None)
+        self._refresh()
 
     def interval_of(self, name: str) -> int:
         """-1 stopped, else the interval in microseconds (0 if never streamed)."""
         return self.intervals.get(name, 0)
 
     def earliest(self) -> int | None:
-        return min(self.next_due.values()) if self.next_due else None
+        return self._earliest
 
     def pop_due(self, now_us: int) -> list[str]:
+        if self._earliest is None or self._earliest > now_us:
+            return []
         due = []
         for name, t in self.next_due.items():
             if t <= now_us:
@@ -94,4 +101,5 @@ class StreamSchedule:
                 if t <= now_us:  # fell behind: resynchronize, do not burst
                     t = now_us + step
                 self.next_due[name] = t
+        self._refresh()
         return due

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,14 +26,28 @@ class VehicleModel:
         return float((-b + np.sqrt(b * b + 4.0 * f * rel)) / (2.0 * f))
 
 
-@dataclass
 class VehicleSample:
-    """One vehicle's state as its estimator would report it (NED, body FRD)."""
+    """One vehicle's state as its estimator would report it (NED, body FRD).
 
-    position: np.ndarray
-    velocity: np.ndarray
-    quat: np.ndarray  # (w, x, y, z) body -> NED
-    omega: np.ndarray  # body rates, rad/s
-    specific_force: np.ndarray  # accelerometer, body FRD, m/s^2
-    motor_thrust: np.ndarray  # (4,) N
-    on_ground: bool = False  # resting on the plant's ground (load-free plant)
+    ``specific_force`` (the accelerometer, body FRD, m/s^2) may be given as a
+    zero-argument function: it costs a dynamics evaluation and few consumers need it.
+    """
+
+    __slots__ = ("position", "velocity", "quat", "omega", "motor_thrust", "on_ground", "_sf")
+
+    def __init__(self, position: np.ndarray, velocity: np.ndarray, quat: np.ndarray,
+                 omega: np.ndarray, specific_force: np.ndarray | Callable[[], np.ndarray],
+                 motor_thrust: np.ndarray, on_ground: bool = False) -> None:
+        self.position = position
+        self.velocity = velocity
+        self.quat = quat  # (w, x, y, z) body -> NED
+        self.omega = omega  # body rates, rad/s
+        self.motor_thrust = motor_thrust  # (4,) N
+        self.on_ground = on_ground  # resting on the plant's ground (load-free plant)
+        self._sf = specific_force
+
+    @property
+    def specific_force(self) -> np.ndarray:
+        if callable(self._sf):
+            self._sf = self._sf()
+        return self._sf

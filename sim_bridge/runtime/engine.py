@@ -22,6 +22,7 @@ from ..autopilot.statustext import SEVERITY_CRITICAL
 from ..autopilot.vehicle import VehicleModel, VehicleSample
 from ..mocap.tracker import LoadTracker
 from ..physics import NonFiniteStateError, PhysicsParams, SlackCableError
+from ..physics.kernel import LOAD_WIDTH, OFF_DQ, OFF_F, OFF_OMEGA, OFF_Q, OFF_QUAT, QUAD_WIDTH
 from ..plant import Plant
 from .config import BridgeConfig
 
@@ -42,6 +43,8 @@ class Engine:
         self.step_us = int(round(physics.dt * 1e6))
         self.k = 0
         self.fault: str | None = None
+        self._samples: list[VehicleSample] | None = None
+        self._samples_k = -1
         samples = self.samples()
         self.autopilots: list[EmulatedPX4] = []
         self._ctrl_period: list[int] = []
@@ -72,19 +75,38 @@ class Engine:
         return self.k * self.step_us
 
     def samples(self) -> list[VehicleSample]:
-        plant = self.plant
-        st = plant.state
-        L = self.physics.cable_lengths
-        pos = st.quad_positions(L)
-        vel = st.quad_velocities(L)
-        try:
-            sf = plant.specific_forces()
-        except Exception:  # the kernel cannot evaluate a broken state: report free fall
-            sf = np.zeros((self.physics.n, 3))
-        on_ground = (not self.physics.has_load)
-        return [VehicleSample(pos[i], vel[i], st.quat[i], st.omega[i], sf[i], st.motor_thrust[i],
-                              bool(on_ground and pos[i][2] > -GROUND_EPS))
-                for i in range(self.physics.n)]
+        """Every vehicle's state now (computed once per physics step)."""
+        if self._samples_k == self.k and self._samples is not None:
+            return self._samples
+        n = self.physics.n
+        s = self.plant.sim.state_vector
+        blocks = s[LOAD_WIDTH:].reshape(n, QUAD_WIDTH)
+        quat = blocks[:, OFF_QUAT:OFF_QUAT + 4].copy()
+        omega = blocks[:, OFF_OMEGA:OFF_OMEGA + 3].copy()
+        motors = blocks[:, OFF_F:OFF_F + 4].copy()
+        if self.physics.has_load:
+            L = self.physics.cable_lengths[:, None]
+            pos = s[0:3][None, :] - L * blocks[:, OFF_Q:OFF_Q + 3]
+            vel = s[3:6][None, :] - L * blocks[:, OFF_DQ:OFF_DQ + 3]
+        else:
+            pos = blocks[:, OFF_Q:OFF_Q + 3].copy()
+            vel = blocks[:, OFF_DQ:OFF_DQ + 3].copy()
+        forces: list[np.ndarray] = []
+
+        def specific_force(i: int) -> np.ndarray:
+            if not forces:
+                try:
+                    forces.append(self.plant.specific_forces())
+                except Exception:  # a broken state cannot be evaluated: report free fall
+                    forces.append(np.zeros((n, 3)))
+            return forces[0][i]
+
+        free = not self.physics.has_load
+        self._samples = [VehicleSample(pos[i], vel[i], quat[i], omega[i],
+                                       lambda i=i: specific_force(i), motors[i],
+                                       bool(free and pos[i][2] > -GROUND_EPS)) for i in range(n)]
+        self._samples_k = self.k
+        return self._samples
 
     def _sync(self, i: int) -> None:
         """Push vehicle i's actuation and rate-loop parameters to the plant if changed."""
