@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gcs.flatness.forward import FlatModel, forward
+from gcs.flatness.forward import FlatModel, flat_jets, total_tension_singularity
 
 from .filters import DirtyDerivative, tangent
 from .inner_loop import rate_law, thrust_direction
@@ -43,6 +43,13 @@ class FreeFlyingLaw:
                                   tuple(v.cable_length for v in config.vehicles), sch.beta,
                                   sch.cable_azimuths(), config.gravity)
             self.weight_share = config.load.mass * config.gravity / n
+            self._angles = self.flat.angle_arrays()
+            self._l = np.array([v.cable_length for v in config.vehicles], dtype=float)
+            self._F = np.zeros((4, 3))
+            self._qref = np.zeros((n, 4, 3))
+            self._Tref = np.zeros((n, 4))
+            self._xQd = np.zeros((n, 4, 3))
+            self._fref = np.zeros((n, 2, 3))
         else:
             self.weight_share = 0.0
         self.analytic = config.r_star_derivative == "analytic"
@@ -63,14 +70,18 @@ class FreeFlyingLaw:
         X = self.traj.jet(t)
         n = self.config.n
         if self.with_load:
-            flat = forward(X, self.flat)
-            if flat.singular is not None:
-                raise ValueError(f"t = {t:.3f} s: reference outside the flat map: "
-                                 f"{flat.singular}")
-            xQd = flat.x_Q
-            Td = flat.T[:, 0].copy()
-            qd = flat.q[:, 0].copy()
-            qjets = flat.q[:, :3].copy()
+            g0 = self.config.gravity
+            why = total_tension_singularity(self.config.load.mass * (np.array([0.0, 0.0, g0])
+                                                                     - X[2]))
+            if why is not None:
+                raise ValueError(f"t = {t:.3f} s: reference outside the flat map: {why}")
+            cb, sb, ca, sa, c = self._angles
+            flat_jets(X, self.config.load.mass, g0, self.mQ, self._l, cb, sb, ca, sa, c,
+                      self._F, self._qref, self._Tref, self._xQd, self._fref)
+            xQd = self._xQd
+            Td = self._Tref[:, 0].copy()
+            qd = self._qref[:, 0].copy()
+            qjets = self._qref[:, :3].copy()
         else:
             xQd = np.broadcast_to(X[:4], (n, 4, 3))
             Td = np.zeros(n)

@@ -124,7 +124,7 @@ class CooperativeGains:
     k_w: float
     k_Q: float  # noqa: N815 (paper symbol)
     k_yaw: float
-    inner_weight: float = 1.0
+    inner_weight: float = 10.0
 
     def __post_init__(self) -> None:
         for name in ("k_x", "k_v", "k_q", "k_w", "k_Q", "k_yaw", "inner_weight"):

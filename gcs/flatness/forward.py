@@ -85,7 +85,7 @@ def total_tension_singularity(F0: np.ndarray, tol: float = 1e-9) -> str | None:
 
 
 @njit(cache=True)
-def _flat_jets(X: np.ndarray, m_l: float, g: float, mQ: np.ndarray, l: np.ndarray,
+def flat_jets(X: np.ndarray, m_l: float, g: float, mQ: np.ndarray, l: np.ndarray,
                cb: np.ndarray, sb: np.ndarray, ca: np.ndarray, sa: np.ndarray,
                c: np.ndarray, F: np.ndarray, qd: np.ndarray, Td: np.ndarray,
                xQ: np.ndarray, f: np.ndarray) -> None:
@@ -134,7 +134,7 @@ def forward(flat_jet: np.ndarray, model: FlatModel) -> FlatState:
         nan = np.nan
         return FlatState(qd + nan, Td + nan, xQ + nan, f + nan, F + nan, why)
     cb, sb, ca, sa, c = model.angle_arrays()
-    _flat_jets(X, float(model.load_mass), float(model.gravity),
+    flat_jets(X, float(model.load_mass), float(model.gravity),
                np.asarray(model.quad_masses, dtype=float),
                np.asarray(model.cable_lengths, dtype=float), cb, sb, ca, sa, c, F, qd, Td, xQ, f)
     return FlatState(qd, Td, xQ, f, F, None)
