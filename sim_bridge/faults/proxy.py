@@ -125,10 +125,13 @@ class LinkFaultProxy:
         with self._lock:
             if self._closed:
                 return 0
-            if now is None:
-                now = self.clock.now()
-            if not isinstance(now, int | float) or not math.isfinite(now):
-                raise ValueError(f"now: must be a finite time in seconds, got {now!r}")
+            raw = self.clock.now() if now is None else now
+            try:
+                now = float(raw)
+            except (TypeError, ValueError):
+                now = math.nan
+            if not math.isfinite(now):
+                raise ValueError(f"now: must be a finite time in seconds, got {raw!r}")
             self._read(self._ground_sock, now, from_ground_socket=True)
             self._read(self._vehicle_sock, now, from_ground_socket=False)
             sent = self._send_due(UPLINK, now, self._vehicle_sock, self.config.forward)
