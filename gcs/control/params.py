@@ -294,6 +294,11 @@ class ControllerConfig:
         if self.cable_direction_derivative not in ("analytic", "filtered"):
             raise ValueError("cable_direction_derivative: expected 'analytic' or 'filtered', "
                              f"got {self.cable_direction_derivative!r}")
+        if self.kind in ("cooperative", "single-slung-load") and \
+                self.cable_direction_derivative == "filtered" and \
+                self.r_star_derivative == "analytic":
+            raise ValueError("r_star_derivative: 'analytic' needs the third derivative of "
+                             "q_id, so cable_direction_derivative 'analytic' too")
         object.__setattr__(self, "filter_time_constant_s",
                            _positive("filter_time_constant_s", self.filter_time_constant_s))
         if self.inner_loop_law not in ("cascade", "backstepping"):

@@ -45,6 +45,7 @@ VEH = VehicleModel(1.5, 1.0, 32.0)
                               FlatOutputSchedule(beta=(0.5, 0.5)), 100.0), "kind"),
     (lambda: config("cooperative", r_star_derivative="numeric"), "r_star_derivative"),
     (lambda: config("cooperative", prediction_horizon_s=-0.01), "prediction_horizon_s"),
+    (lambda: config("cooperative", cable_direction_derivative="filtered"), "r_star_derivative"),
     (lambda: ControllerConfig("cooperative", (VEH, VehicleModel(1.5, None, 32.0)), LoadModel(0.5),
                               GAINS, FlatOutputSchedule(beta=(0.5, 0.5)), 100.0),
      r"vehicles\[1\].cable_length"),
