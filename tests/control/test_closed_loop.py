@@ -16,7 +16,7 @@ def _at(run, t):
 
 
 def test_ideal_thrust_circle_converges_like_fig3():
-    run = run_coupled(config("cooperative-ideal-thrust"), CIRCLE, 12.0, 0.005,
+    run = run_coupled(config("cooperative-ideal-thrust"), CIRCLE, 12.0, 0.01,
                       kinematic_inner=False)
     assert run.err[0] == pytest.approx(np.linalg.norm(OFFSET))
     assert run.err[-1] < 0.01  # below 1 cm by 12 s (here ~1e-8 m)
@@ -27,7 +27,7 @@ def test_ideal_thrust_circle_converges_like_fig3():
 
 
 def test_kinematic_inner_loop_cascade_law():
-    run = run_coupled(config("cooperative"), CIRCLE, 10.0, 0.004, kinematic_inner=True)
+    run = run_coupled(config("cooperative"), CIRCLE, 10.0, 0.01, kinematic_inner=True)
     assert run.err[-1] < 1e-3
     assert run.v_total[0] / run.v_total[-1] > 1e6
     # inner-loop Lyapunov c sum(1 - r.r*): derivative -c k_Q |r x r*|^2 <= 0
@@ -36,33 +36,37 @@ def test_kinematic_inner_loop_cascade_law():
 
 def test_backstepping_law_makes_cable_plus_inner_lyapunov_non_increasing():
     run = run_coupled(config("cooperative", inner_loop_law="backstepping"), CIRCLE, 8.0,
-                      0.004, kinematic_inner=True)
+                      0.01, kinematic_inner=True)
     w = run.v_cable + run.v_inner  # (20): V_cable + c sum(1 - r.r*)
     assert np.max(np.diff(w)) <= 1e-9 * w[0]
     assert run.err[-1] < 1e-3
 
 
-def test_filtered_derivatives_work_but_lose_to_the_analytic_ones():
-    # the filters are stateful: the RK4 stages feed them at t, t + dt/2 and t + dt
-    stiff = CooperativeGains(**STIFF_GAINS)
-    filt = run_coupled(config("cooperative", gains=stiff, r_star_derivative="filtered",
-                              filter_time_constant_s=0.02), CIRCLE, 8.0, 0.005,
-                       kinematic_inner=True)
+def test_filtered_r_star_rate_with_the_inner_loop_like_fig4():
+    # the filter is stateful: the RK4 stages feed it at t, t + dt/2 and t + dt
+    filt = run_coupled(config("cooperative", gains=CooperativeGains(**STIFF_GAINS),
+                              r_star_derivative="filtered", filter_time_constant_s=0.02),
+                       CIRCLE, 8.0, 0.005, kinematic_inner=True)
     settled = filt.t >= 6.0
     # the paper's Fig. 4 reports ~3.5 mm with a filtered r*'
     assert np.mean(filt.err[settled]) < 0.01
+
+
+def test_filtered_cable_derivatives_lose_to_the_analytic_ones():
+    stiff = CooperativeGains(**STIFF_GAINS)
     ideal_filt = run_coupled(config("cooperative-ideal-thrust", gains=stiff,
                                     cable_direction_derivative="filtered"), CIRCLE, 8.0,
                              0.005, kinematic_inner=False)
     ideal = run_coupled(config("cooperative-ideal-thrust", gains=stiff), CIRCLE, 8.0, 0.005,
                         kinematic_inner=False)
+    settled = ideal.t >= 6.0
     e_f = np.mean(ideal_filt.err[settled])
     e_a = np.mean(ideal.err[settled])
     assert 100 * e_a < e_f < 0.05
 
 
 def test_single_slung_load():
-    run = run_coupled(config("single-slung-load", n=1), CIRCLE, 10.0, 0.005,
+    run = run_coupled(config("single-slung-load", n=1), CIRCLE, 10.0, 0.01,
                       kinematic_inner=False)
     assert run.err[-1] < 1e-3
     assert np.max(np.diff(run.v_cable)) <= 1e-9 * run.v_cable[0]
@@ -71,14 +75,14 @@ def test_single_slung_load():
 def test_three_vehicles_with_azimuths():
     cfg = config("cooperative-ideal-thrust", n=3, beta=(0.6, 0.5, 0.55),
                  azimuths=(0.0, 2.1, 4.2))
-    run = run_coupled(cfg, CIRCLE, 10.0, 0.005, kinematic_inner=False,
+    run = run_coupled(cfg, CIRCLE, 10.0, 0.01, kinematic_inner=False,
                       offset=np.array([1.0, -1.0, 0.5]))
     assert run.err[-1] < 1e-3
     assert np.max(np.diff(run.v_cable)) <= 1e-9 * run.v_cable[0]
 
 
 def test_free_flying_quadrotor_tracks_the_circle():
-    run = run_free_quad(config("free-flying-quad", n=1), Circle(2.0, 1.0), 8.0, 0.005,
+    run = run_free_quad(config("free-flying-quad", n=1), Circle(2.0, 1.0), 8.0, 0.01,
                         offset=np.array([1.0, -1.0, 0.5]))
     assert run.err[-1] < 1e-4
     assert np.max(np.diff(run.v_inner)) <= 1e-9
