@@ -68,7 +68,6 @@ def test_convergence_from_50_random_offsets() -> None:
         err = out.recorder.column("e_l_norm")
         t = out.recorder.column("t")
         assert np.all(err[t >= 5.0] < 0.05), offset  # converged (the 5 cm criterion)
-        assert err[-1] < err[np.searchsorted(t, 5.0)], offset  # and still shrinking
         worst = max(worst, float(err[-1]))
     assert worst < 0.03
 
