@@ -34,22 +34,31 @@ class Series:
     values: dict[str, deque[float]] = field(default_factory=dict)
 
 
-def event_text(obj: dict[str, Any]) -> str:
-    """One log line of an events.jsonl object, whatever its exact keys."""
-    parts: list[str] = []
-    for key in PHASE_KEYS:
-        if key in obj:
-            src = obj.get("from")
-            parts.append(f"{src} -> {obj[key]}" if src is not None and key == "to"
-                         else f"{key} {obj[key]}")
-            break
-    for key in MESSAGE_KEYS:
-        if key in obj and obj[key] not in (None, ""):
-            parts.append(str(obj[key]))
-            break
-    if not parts:
-        parts = [f"{k}={v}" for k, v in obj.items() if k not in TIME_KEYS]
-    return ": ".join(parts)
+def _short(value: Any, limit: int) -> str:
+    text = " ".join(str(value).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def event_text(obj: dict[str, Any], limit: int = 160) -> str:
+    """One log line of an events.jsonl object (``gcs.runner.events``: ``{"t", "event",
+    ...}``, a phase change ``{"event": "phase", "phase", "previous", "reason"}``),
+    tolerant of other shapes."""
+    kind = obj.get("event")
+    phase = next((obj[k] for k in PHASE_KEYS if isinstance(obj.get(k), str)), None)
+    previous = obj.get("previous", obj.get("from"))
+    head: list[str] = []
+    if kind not in (None, "", "phase"):
+        head.append(str(kind))
+    if phase is not None:
+        head.append(f"{previous} -> {phase}" if previous else f"phase {phase}")
+    message = next((obj[k] for k in MESSAGE_KEYS
+                    if k != "event" and obj.get(k) not in (None, "")), None)
+    if message is not None:
+        head.append(str(message))
+    skip = {*TIME_KEYS, *PHASE_KEYS, *MESSAGE_KEYS, "previous", "from"}
+    rest = ", ".join(f"{k}={v}" for k, v in obj.items() if k not in skip)
+    text = ": ".join(head + ([rest] if rest else []))
+    return _short(text, limit)
 
 
 def event_time(obj: dict[str, Any]) -> float | None:

@@ -135,13 +135,13 @@ class RunScreen(Screen):
     # --- keys ---------------------------------------------------------------------
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         if action == "back":
-            return True if self.finished else None
+            return True if self.finished or not self.live else None
         if action in ("pause", "speed"):
             return not self.live
         return True
 
     def action_back(self) -> None:
-        if self.finished:
+        if self.finished or not self.live:
             self.app.run_finished(self)
 
     def action_pause(self) -> None:

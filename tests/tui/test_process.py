@@ -1,0 +1,79 @@
+"""The flight process launcher: argv, and the abort escalation on a child that
+ignores SIGINT (a hung flight), on a real process with a manual clock."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from gcs.runner.clock import ManualClock
+from gcs.tui.process import AbortPolicy, FlightProcess, RunRequest
+
+_STUBBORN = """
+import signal, sys, time
+from pathlib import Path
+signal.signal(signal.SIGINT, lambda *a: Path(sys.argv[1]).open('a').write('INT\\n'))
+Path(sys.argv[1]).write_text('ready\\n')
+while True:
+    time.sleep(0.05)
+"""
+
+
+def _wait(cond, timeout_s: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not cond():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.02)
+
+
+def test_argv_of_sim_and_fly(tmp_path: Path) -> None:
+    sim = RunRequest("sim", Path("m.yaml"), tmp_path, duration_s=3.0, plots=False)
+    assert sim.argv("py") == ["py", "-m", "gcs", "sim", "m.yaml", "--out", str(tmp_path),
+                              "--duration", "3", "--quiet", "--no-plots"]
+    fly = RunRequest("fly", Path("m.yaml"), tmp_path, connect=("udpin://0.0.0.0:14540",))
+    assert fly.argv("py")[-2:] == ["--connect", "udpin://0.0.0.0:14540"]
+    assert fly.real_vehicles and not sim.real_vehicles
+    with pytest.raises(ValueError, match="mode"):
+        RunRequest("hover", Path("m.yaml"), tmp_path)
+    with pytest.raises(ValueError, match="connect"):
+        RunRequest("sim", Path("m.yaml"), tmp_path, connect=("udp://x",))
+    with pytest.raises(ValueError, match="AbortPolicy"):
+        AbortPolicy(repeat_after_s=5.0, term_after_s=4.0)
+
+
+def test_abort_escalates_on_a_hung_flight(tmp_path: Path) -> None:
+    marker = tmp_path / "marker.txt"
+    clock = ManualClock()
+    policy = AbortPolicy(repeat_after_s=1.0, term_after_s=2.0, kill_after_s=3.0)
+    req = RunRequest("sim", Path("unused.yaml"), tmp_path / "out")
+    proc = FlightProcess(req, clock, policy, argv=[sys.executable, "-c", _STUBBORN, str(marker)])
+    proc.start()
+    _wait(lambda: marker.exists())
+    assert proc.poll() is None and proc.running
+    proc.abort()
+    _wait(lambda: marker.read_text().count("INT") == 1)
+    clock.advance(0.5)
+    proc.abort()  # pressing abort again does not restart the escalation
+    assert proc.poll() is None and proc.signals_sent == ["SIGINT"]
+    clock.advance(0.6)
+    proc.poll()
+    _wait(lambda: marker.read_text().count("INT") == 2)
+    assert proc.signals_sent == ["SIGINT", "SIGINT"] and proc.running
+    clock.advance(1.0)
+    proc.poll()
+    assert proc.signals_sent == ["SIGINT", "SIGINT", "SIGTERM"]
+    _wait(lambda: proc.poll() is not None)
+    assert proc.poll() == -15
+
+
+def test_stderr_of_a_failed_child_is_kept(tmp_path: Path) -> None:
+    req = RunRequest("sim", tmp_path / "missing.yaml", tmp_path / "out")
+    proc = FlightProcess(req)
+    proc.start()
+    _wait(lambda: proc.poll() is not None, 60.0)
+    assert proc.poll() == 2  # invalid mission
+    tail = proc.stderr_tail()
+    assert len(tail) == 1 and "missing.yaml" in tail[0]
