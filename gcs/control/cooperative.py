@@ -89,9 +89,12 @@ class CooperativeLaw:
             self._qd_ext[:, 2] = self._filters[1].update(d1, t)
         self._outer(X, st, self.analytic, need_fdot)
         f = self._f
-        if not np.all(np.isfinite(f[:, 0])):
-            raise SingularReferenceError(f"t = {t:.3f} s: thrust map not finite "
-                                         "(total tension outside Assumption 1)")
+        Fz = float(self._Td[:, 0] @ self._qd[:, 0, 2])  # vertical part of sum T_id q_id
+        # relative round-off floor: F = 0 exactly is the singular point itself
+        if not (np.all(np.isfinite(f[:, 0])) and Fz > 1e-9 * self.m_l * self.config.gravity):
+            raise SingularReferenceError(
+                f"t = {t:.3f} s: commanded total tension has no downward part "
+                f"({Fz:.3g} N; Assumption 1): the cables cannot hold the load")
         thrust_direction(f, self._rstar, self._rsdot, self._Tstar)
         if not self.analytic_r and not self.ideal:
             self._rsdot[:] = tangent(self._filters[2].update(self._rstar.copy(), t),

@@ -63,6 +63,21 @@ def test_slack_schedule_is_rejected_when_the_controller_is_built():
         make_controller(cfg, Circle(2.0, 1.0))
 
 
+@pytest.mark.parametrize("drop", [9.80665 / 2.0, 8.0])
+def test_total_tension_without_downward_part_is_reported(drop):
+    """k_x (x_ld - x_l)_z = -g cancels gravity (F = 0), beyond that F points up."""
+    from gcs.control import SingularReferenceError
+    from gcs.trajectory import Hover
+
+    ctl = make_controller(config("cooperative"), Hover([0.0, 0.0, -5.0]))
+    q = np.array([[0.0, np.sqrt(0.5), np.sqrt(0.5)], [0.0, -np.sqrt(0.5), np.sqrt(0.5)]])
+    x_l = np.array([0.0, 0.0, -5.0 - drop * 2.0 / ctl.config.gains.k_x])  # far above the ref
+    st = ControllerState.from_cables(3.0, x_l, np.zeros(3), q, np.zeros((2, 3)),
+                                     np.stack([np.eye(3)] * 2), np.zeros((2, 3)), np.ones(2))
+    with pytest.raises(SingularReferenceError, match="t = 3.000 s"):
+        ctl.compute(st)
+
+
 def test_state_from_positions_gives_unit_cables_and_tangent_rates():
     x_l = np.array([0.0, 0.0, 0.0])
     x_Q = np.array([[0.0, -0.7, -0.7], [0.1, 0.7, -0.72]])
