@@ -10,8 +10,6 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 if TYPE_CHECKING:
     from .cycle import Measurement
     from .recorder import CycleRecord
@@ -37,21 +35,22 @@ class SafetyMonitor:
         self.limits = limits
         self._saturated_since: dict[int, float] = {}
         fenced = limits.geofence_min is not None and limits.geofence_max is not None
-        self._fence_lo = np.array(limits.geofence_min) if fenced else None
-        self._fence_hi = np.array(limits.geofence_max) if fenced else None
+        self._fence_lo = tuple(limits.geofence_min) if fenced else None
+        self._fence_hi = tuple(limits.geofence_max) if fenced else None
 
     def check(self, m: Measurement, rec: CycleRecord) -> str | None:
         lim = self.limits
         t = m.t
+        # plain floats: n is small and this runs every cycle
         if m.tensions is not None:
-            i = int(np.argmin(m.tensions))
-            if m.tensions[i] < lim.min_tension_n:
-                return (f"cable {i}: tension {m.tensions[i]:.3f} N below the minimum "
-                        f"{lim.min_tension_n:g} N at t = {t:.3f} s")
-        i = int(np.argmax(rec.tilt_deg))
-        if rec.tilt_deg[i] > lim.max_tilt_deg:
-            return (f"vehicle {i}: tilt {rec.tilt_deg[i]:.1f} deg above the maximum "
-                    f"{lim.max_tilt_deg:g} deg at t = {t:.3f} s")
+            for i, T in enumerate(m.tensions.tolist()):
+                if T < lim.min_tension_n:
+                    return (f"cable {i}: tension {T:.3f} N below the minimum "
+                            f"{lim.min_tension_n:g} N at t = {t:.3f} s")
+        for i, tilt in enumerate(rec.tilt_deg.tolist()):
+            if tilt > lim.max_tilt_deg:
+                return (f"vehicle {i}: tilt {tilt:.1f} deg above the maximum "
+                        f"{lim.max_tilt_deg:g} deg at t = {t:.3f} s")
         for i, T in enumerate(rec.thrust_n.tolist()):
             if T >= lim.max_thrust_n[i]:
                 start = self._saturated_since.setdefault(i, t)
@@ -67,13 +66,11 @@ class SafetyMonitor:
             return (f"load error {err:.3f} m above the maximum {lim.max_load_error_m:g} m "
                     f"at t = {t:.3f} s")
         if self._fence_lo is not None:
-            bodies = m.x_quads if m.x_l is None else np.vstack([m.x_l[None, :], m.x_quads])
-            outside = np.any((bodies < self._fence_lo) | (bodies > self._fence_hi), axis=1)
-            if outside.any():
-                k = int(np.argmax(outside))
-                name = f"vehicle {k}" if m.x_l is None else ("load" if k == 0
-                                                              else f"vehicle {k - 1}")
-                x = bodies[k]
-                return (f"{name}: position [{x[0]:.2f}, {x[1]:.2f}, {x[2]:.2f}] m outside "
-                        f"the geofence at t = {t:.3f} s")
+            bodies = [] if m.x_l is None else [("load", m.x_l.tolist())]
+            bodies += [(f"vehicle {i}", x) for i, x in enumerate(m.x_quads.tolist())]
+            lo, hi = self._fence_lo, self._fence_hi
+            for name, x in bodies:
+                if not all(lo[a] <= x[a] <= hi[a] for a in range(3)):
+                    return (f"{name}: position [{x[0]:.2f}, {x[1]:.2f}, {x[2]:.2f}] m outside "
+                            f"the geofence at t = {t:.3f} s")
         return None

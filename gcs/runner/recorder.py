@@ -7,6 +7,7 @@ rows are also kept in memory (a few thousand per run) for the metrics and plots.
 from __future__ import annotations
 
 import csv
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
@@ -50,17 +51,15 @@ class CycleRecord:
     lyapunov: tuple[float, float, float, float]  # load, cable, inner, total
 
     def row(self) -> list[float]:
+        """Values in ``columns(n)`` order (one concatenation: this runs every cycle)."""
         e = self.x_l - self.x_ld
-        out = [self.t, *self.x_l, *self.x_ld, *e, float(np.linalg.norm(e))]
-        out += list(self.tensions)
-        for i in range(len(self.thrust_n)):
-            out += [self.thrust_n[i], self.thrust_normalized[i]]
-        out += list(np.ravel(self.body_rates))
-        for i in range(len(self.thrust_n)):
-            out += [*self.x_quad[i], *self.x_quad_ref[i]]
-        out += list(self.tilt_deg)
-        out += list(self.lyapunov)
-        return [float(v) for v in out]
+        return np.concatenate([
+            [self.t], self.x_l, self.x_ld, e, [math.sqrt(float(e @ e))], self.tensions,
+            np.column_stack([self.thrust_n, self.thrust_normalized]).ravel(),
+            np.ravel(self.body_rates),
+            np.hstack([self.x_quad, self.x_quad_ref]).ravel(),
+            self.tilt_deg, self.lyapunov,
+        ]).tolist()
 
 
 class Recorder:
