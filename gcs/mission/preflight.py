@@ -23,6 +23,9 @@ class PreflightReport:
     first_violation: str | None  # one line: what, which vehicle, value, limit, time
     summary: str  # peaks over the reference, for the user
     samples: int
+    peak_thrust_n: float = float("nan")  # nominal, over all vehicles and samples
+    peak_tilt_deg: float = float("nan")
+    min_tension_n: float = float("nan")  # nan without a load
 
 
 def flat_model(spec: MissionSpec) -> FlatModel:
@@ -83,7 +86,8 @@ def _free_flying_quad(spec: MissionSpec) -> PreflightReport:
                                        "", len(times))
     summary = (f"peak thrust {peak_T.max():.2f} N, peak tilt {peak_tilt.max():.1f} deg "
                f"over {spec.duration_s:g} s")
-    return PreflightReport(True, None, summary, len(times))
+    return PreflightReport(True, None, summary, len(times), float(peak_T.max()),
+                           float(peak_tilt.max()))
 
 
 _UNITS = {"thrust": "N", "tilt": "deg", "tension": "N"}
@@ -123,4 +127,6 @@ def preflight(spec: MissionSpec) -> PreflightReport:
     summary = (f"peak thrust {rep.peak_thrust_n.max():.2f} N, peak tilt "
                f"{rep.peak_tilt_deg.max():.1f} deg, min tension {rep.min_tension_n.min():.2f} N "
                f"over {spec.duration_s:g} s")
-    return PreflightReport(first is None, first, summary, rep.samples)
+    return PreflightReport(first is None, first, summary, rep.samples,
+                           float(rep.peak_thrust_n.max()), float(rep.peak_tilt_deg.max()),
+                           float(rep.min_tension_n.min()))

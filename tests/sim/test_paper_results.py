@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from conftest import mission, run
 
+from gcs.mission.preflight import preflight
 from gcs.runner.metrics import METRIC_KEYS
 
 
@@ -82,3 +83,15 @@ def test_load_mass_misestimated_by_20_percent(scale: float) -> None:
     t = out.recorder.column("t")
     assert np.max(err[t >= 10.0]) < 0.1  # bounded (a steady offset, no divergence)
     assert out.metrics["min_tension_n"] > 0.0
+
+
+def test_settled_run_matches_the_flat_prediction(cooperative_circle) -> None:
+    """Preflight (flatness, controller side) and the plant (simulator side) are written
+    independently: once converged, the simulated thrusts and tensions are the nominal."""
+    report = preflight(mission("paper-circle"))
+    rec = cooperative_circle.recorder
+    settled = rec.column("t") >= 15.0
+    thrust = np.concatenate([rec.column(f"thrust_{i}")[settled] for i in range(2)])
+    tension = np.concatenate([rec.column(f"T_{i}")[settled] for i in range(2)])
+    assert thrust.max() == pytest.approx(report.peak_thrust_n, rel=0.02)
+    assert tension.min() == pytest.approx(report.min_tension_n, rel=0.02)
