@@ -28,6 +28,7 @@ from .sim import LoopSettings, SimResult, run_closed_loop
 IDEAL_THRUST_KIND = "cooperative-ideal-thrust"
 # Runs shorter than this (wall time) get no progress bar.
 PROGRESS_AFTER_S = 1.0
+PROGRESS_STEP_S = 0.25  # simulated seconds between progress updates
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,12 @@ def _progress_bar(duration_s: float, clock: Clock) -> tuple[Callable[[float], No
     if not sys.stderr.isatty():
         return (lambda _t: None), (lambda: None)
 
+    state["shown"] = -1.0
+
     def update(t: float) -> None:
+        if t - state["shown"] < PROGRESS_STEP_S:
+            return  # rich redraws are costly next to a 0.5 ms control cycle
+        state["shown"] = t
         if state["bar"] is None:
             if clock.now() - start < PROGRESS_AFTER_S:
                 return
