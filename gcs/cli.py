@@ -120,6 +120,11 @@ def _run_sim(args: argparse.Namespace) -> int:
     if not report.feasible:
         return _fail(f"{args.mission}: infeasible: {report.first_violation}", EXIT_FAILED)
     out_dir = args.out if args.out is not None else Path("runs") / spec.name
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        return _fail(f"{out_dir}: cannot create the output directory: "
+                     f"{exc.strerror or exc}", EXIT_INVALID)
     outcome = simulate(spec, sim_views, out_dir, plots=not args.no_plots,
                        show_progress=not args.quiet)
     m = outcome.metrics

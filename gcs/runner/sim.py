@@ -77,7 +77,11 @@ def run_closed_loop(plant: object, cycle: ControlCycle, settings: LoopSettings, 
     abort: str | None = None
     done = 0
     for _ in range(n_cycles):
-        result = cycle.step(measure(plant))
+        try:
+            result = cycle.step(measure(plant))
+        except ValueError as exc:  # e.g. the reference left the flat map's domain
+            abort = f"controller: {' '.join(str(exc).split())}"
+            break
         if result.abort is not None:
             abort = result.abort
             break

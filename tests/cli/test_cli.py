@@ -131,3 +131,11 @@ def test_an_aborted_run_exits_1_and_keeps_its_log(tmp_path: Path, capsys) -> Non
     assert metrics["completed"] is False and metrics["sim_seconds"] < 30.0
     rows = (out / "timeseries.csv").read_text().splitlines()
     assert len(rows) >= 2
+
+
+def test_unwritable_output_directory_is_invalid(tmp_path: Path, capsys) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    assert main(["sim", str(IDEAL), "--duration", "1", "--out", str(blocker / "run")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "output directory" in err
