@@ -15,6 +15,7 @@ from rich.markup import escape
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
+from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widgets import Footer, RichLog
 
@@ -110,12 +111,17 @@ class RunScreen(Screen):
     def tick(self) -> None:
         """Poll the source and redraw what changed (the app's timer calls this)."""
         changed = self.source.poll()
+        if not self.is_mounted or not self.children:
+            return  # being torn down (the app is closing): keep polling only
         m = self.model
         status = (f"[b]{escape(self.view.title)}[/] \\[{self.view.mode}]  "
                   f"phase [b]{escape(m.phase)}[/]  {self.state_text()}  "
                   f"t {fmt(m.elapsed, '.1f')}/{m.duration_s:g} s  "
                   f"left {fmt(m.remaining, '.1f')} s")
-        self.query_one(StatusLine).update(status)
+        try:
+            self.query_one(StatusLine).update(status)
+        except NoMatches:
+            return
         now = self.source.now()
         self.query_one(VehicleTable).show(m.vehicle_rows(now), self.view.stale_after_s)
         log = self.query_one(RichLog)

@@ -1,0 +1,160 @@
+"""The app under Textual's headless pilot, with real flight processes
+(``python -m gcs sim``): launching, live values, abort from the keyboard, quit
+while flying, a bad mission, replay, and the 80x24 layout with a resize."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from tui_support import short_mission, wait_until
+
+from gcs.tui import CoopliftApp, TuiSettings
+from gcs.tui.dialogs import ConfirmScreen, OpenRunScreen
+from gcs.tui.followers import CsvFollower
+from gcs.tui.mission_screen import MissionScreen
+from gcs.tui.run_screen import RunScreen
+from gcs.tui.sources import ReplaySettings
+from gcs.tui.widgets import LoadPanel, ResultPanel, SeriesPlot, StatusLine, VehicleTable
+
+SIZE = (80, 24)
+SLOW_S = 90.0  # bound on waits for a child process on a loaded 2-core machine
+
+
+def _app(missions: Path, tmp: Path, **kw: object) -> CoopliftApp:
+    return CoopliftApp(TuiSettings(paths=(missions,), runs_dir=tmp / "runs", plots=False,
+                                   refresh_s=0.1, **kw))
+
+
+def _status(app: CoopliftApp) -> str:
+    return str(app.run_screen.query_one(StatusLine).content)
+
+
+async def _ready(pilot: object, app: CoopliftApp) -> None:
+    await wait_until(pilot, lambda: all(e.status != "pending" for e in app.entries), SLOW_S,
+                     "preflight")
+
+
+def _inside(widget: object, width: int, height: int) -> bool:
+    r = widget.region
+    return r.width > 0 and r.height > 0 and r.right <= width and r.bottom <= height
+
+
+async def test_sim_run_completes_then_replays(missions_dir: Path, tmp_path: Path) -> None:
+    short_mission(missions_dir, 3.0)
+    app = _app(missions_dir, tmp_path, replay_pace=ReplaySettings(speed=16.0))
+    async with app.run_test(size=SIZE) as pilot:
+        await _ready(pilot, app)
+        assert app.entries[0].startable
+        await pilot.press("s")
+        await wait_until(pilot, lambda: app.run_screen is not None, 5, "run screen")
+        screen = app.run_screen
+        await wait_until(pilot, lambda: screen.finished, SLOW_S, "the end of the run")
+        out = screen.view.out_dir
+        assert screen.model.exit_code == 0 and "COMPLETED" in _status(app)
+        metrics = json.loads((out / "metrics.json").read_text())
+        rows = CsvFollower(out / "timeseries.csv").poll()
+        assert screen.model.rows == len(rows) > 0
+        assert math.isclose(screen.model.elapsed, rows[-1]["t"])
+        results = str(screen.query_one(ResultPanel).content)
+        assert f"final error {metrics['final_load_error_m']:.3f} m" in results
+        assert str(out) in results
+        # the numbers shown are the last row's
+        assert f"{rows[-1]['e_l_norm']:.3f}" in str(screen.query_one(LoadPanel).content)
+        # layout at 80x24, then larger and back: nothing lost, nothing crashes
+        for w, h in (SIZE, (132, 43), (100, 30), SIZE):
+            await pilot.resize_terminal(w, h)
+            await pilot.pause(0.2)
+            for widget in (screen.query_one(StatusLine), screen.query_one(VehicleTable),
+                           screen.query_one(LoadPanel), *screen.query(SeriesPlot)):
+                assert _inside(widget, w, h), (widget, widget.region, (w, h))
+        assert all(p.region.height >= 4 for p in screen.query(SeriesPlot))
+        await pilot.press("escape")
+        await wait_until(pilot, lambda: isinstance(app.screen, MissionScreen), 5, "back")
+        # open that past run and replay it to the end
+        await pilot.press("o")
+        await wait_until(pilot, lambda: isinstance(app.screen, OpenRunScreen), 5, "open dialog")
+        await pilot.pause(0.2)
+        await pilot.press("enter")
+        await wait_until(pilot, lambda: isinstance(app.screen, RunScreen), 5, "replay screen")
+        replay = app.screen
+        assert replay.view.out_dir == out and not replay.live
+        await wait_until(pilot, lambda: replay.finished, 30, "the end of the replay")
+        assert replay.model.rows == len(rows) and "REPLAY DONE" in _status(app)
+
+
+async def test_live_values_then_abort_from_the_keyboard(missions_dir: Path,
+                                                         tmp_path: Path) -> None:
+    short_mission(missions_dir, 60.0)
+    app = _app(missions_dir, tmp_path)
+    async with app.run_test(size=SIZE) as pilot:
+        await _ready(pilot, app)
+        await pilot.press("s")
+        await wait_until(pilot, lambda: app.run_screen is not None
+                         and app.run_screen.model.rows > 0, SLOW_S, "first samples")
+        screen = app.run_screen
+        t1, text1 = screen.model.elapsed, str(screen.query_one(LoadPanel).content)
+        await wait_until(pilot, lambda: screen.model.elapsed > t1 + 0.5, SLOW_S, "more samples")
+        await pilot.pause(0.3)
+        assert str(screen.query_one(LoadPanel).content) != text1  # the numbers moved
+        assert "RUNNING" in _status(app) and not screen.finished
+        flight = app.flight
+        await pilot.press("a")
+        assert flight.signals_sent == ["SIGINT"]
+        await wait_until(pilot, lambda: screen.finished, SLOW_S, "the aborted run's end")
+        assert screen.model.exit_code == 1 and "ABORTED" in _status(app)
+        assert screen.model.elapsed < 60.0 - 1.0  # stopped early, not completed
+        assert any("ABORT requested" in e for e in screen.model.events)
+        assert any("aborted by the operator" in e for e in screen.model.events)
+        assert app.flight is None  # a new run may start
+
+
+async def test_quit_while_flying_asks_then_aborts(missions_dir: Path, tmp_path: Path) -> None:
+    short_mission(missions_dir, 60.0)
+    app = _app(missions_dir, tmp_path)
+    async with app.run_test(size=SIZE) as pilot:
+        await _ready(pilot, app)
+        await pilot.press("s")
+        await wait_until(pilot, lambda: app.run_screen is not None
+                         and app.run_screen.model.rows > 0, SLOW_S, "first samples")
+        flight = app.flight
+        await pilot.press("q")
+        await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")
+        await pilot.press("n")
+        await pilot.pause(0.3)
+        assert isinstance(app.screen, RunScreen) and flight.running and not flight.signals_sent
+        await pilot.press("q")
+        await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")
+        await pilot.press("y")
+        await wait_until(pilot, lambda: not flight.running, SLOW_S, "the flight to end")
+        await pilot.pause(0.5)
+    assert flight.signals_sent[0] == "SIGINT" and flight.poll() == 1
+
+
+async def test_bad_missions_show_as_errors(missions_dir: Path, tmp_path: Path) -> None:
+    good = short_mission(missions_dir, 3.0, name="a-good")
+    (missions_dir / "b-typo.yaml").write_text(good.read_text().replace("duration_s:", "x:"))
+    app = _app(missions_dir, tmp_path)
+    async with app.run_test(size=SIZE) as pilot:
+        await _ready(pilot, app)
+        screen = app.screen
+        assert isinstance(screen, MissionScreen)
+        await pilot.press("down")
+        await pilot.pause(0.2)
+        detail = str(screen.query_one("#detail").content)
+        assert "error" in detail and "b-typo.yaml" in detail
+        assert "duration_s: missing required key" in detail
+        await pilot.press("s")
+        await pilot.pause(0.3)
+        assert app.flight is None and isinstance(app.screen, MissionScreen)
+        assert any("b-typo.yaml" in n.message for n in app._notifications)
+        # a file broken after the list was read: the flight process says why
+        await pilot.press("up")
+        good.write_text("vehicles: [\n")
+        await pilot.press("s")
+        await wait_until(pilot, lambda: app.run_screen is not None
+                         and app.run_screen.finished, SLOW_S, "the failed run")
+        assert app.run_screen.model.exit_code == 2
+        assert "FAILED (exit 2)" in _status(app)
+        assert any("a-good.yaml" in e for e in app.run_screen.model.events)
