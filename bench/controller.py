@@ -70,13 +70,15 @@ def main(calls: int = 5000) -> None:
         ("cooperative + prediction 10 ms", _config("cooperative", prediction_horizon_s=0.01)),
         ("free-flying baseline", _config("free-flying")),
     ]
-    print(f"controller compute time, n = 2, {calls} calls (us)")
-    print(f"{'variant':34s} {'median':>8s} {'p99':>8s}")
+    print(f"controller compute time, n = 2, {calls} calls (us); p99 includes preemption "
+          "when the machine is busy")
+    print(f"{'variant':34s} {'median':>8s} {'p90':>8s} {'p99':>8s}")
     for name, cfg in variants:
         ctl = make_controller(cfg, traj)
         ctl.compute(states[0])  # compile / warm up
         us = _time(ctl, states)
-        print(f"{name:34s} {np.median(us):8.1f} {np.percentile(us, 99):8.1f}")
+        print(f"{name:34s} {np.median(us):8.1f} {np.percentile(us, 90):8.1f} "
+              f"{np.percentile(us, 99):8.1f}")
 
 
 if __name__ == "__main__":

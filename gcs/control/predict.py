@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .model import E3
-from .predict_kernel import predict_coupled, rotate_all
+from .predict_kernel import predict_state, rotate_all
 from .state import ControllerState
 
 
@@ -46,18 +46,7 @@ def predict(state: ControllerState, dt: float, *, load_mass: float | None,
         return ControllerState.trusted(state.t + dt, R_new, state.omega, None, None, None,
                                        None, x, v)
     l = np.asarray(cable_lengths, dtype=float)
-    x0 = np.empty(6 + 6 * n)
-    x0[0:3] = state.x_l
-    x0[3:6] = state.v_l
-    blocks = x0[6:].reshape(n, 6)
-    blocks[:, 0:3] = state.q
-    blocks[:, 3:6] = state.dq
-    x = predict_coupled(x0, state.R, thrust, rates, f_fixed, ideal, float(load_mass), mQ, l,
-                        float(gravity), float(dt), int(substeps))
-    blocks = x[6:].reshape(n, 6)
-    q = blocks[:, 0:3]
-    dq = blocks[:, 3:6]
-    x_l = x[0:3]
-    v_l = x[3:6]
-    return ControllerState.trusted(state.t + dt, R_new, state.omega, x_l, v_l, q, dq,
-                                   x_l[None, :] - l[:, None] * q, v_l[None, :] - l[:, None] * dq)
+    x_l, v_l, q, dq, x_Q, v_Q = predict_state(state.x_l, state.v_l, state.q, state.dq, state.R,
+                                              thrust, rates, f_fixed, ideal, float(load_mass),
+                                              mQ, l, float(gravity), float(dt), int(substeps))
+    return ControllerState.trusted(state.t + dt, R_new, state.omega, x_l, v_l, q, dq, x_Q, v_Q)

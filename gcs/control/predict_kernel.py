@@ -43,6 +43,24 @@ def _rotated_z(R: np.ndarray, w: np.ndarray, tau: float, out: np.ndarray) -> Non
 
 
 @njit(cache=True)
+def solve3(M: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """out = M^-1 b for a 3x3 matrix (Cramer's rule via the adjugate; M_q is SPD)."""
+    c00 = M[1, 1] * M[2, 2] - M[1, 2] * M[2, 1]
+    c01 = M[1, 2] * M[2, 0] - M[1, 0] * M[2, 2]
+    c02 = M[1, 0] * M[2, 1] - M[1, 1] * M[2, 0]
+    det = M[0, 0] * c00 + M[0, 1] * c01 + M[0, 2] * c02
+    c10 = M[0, 2] * M[2, 1] - M[0, 1] * M[2, 2]
+    c11 = M[0, 0] * M[2, 2] - M[0, 2] * M[2, 0]
+    c12 = M[0, 1] * M[2, 0] - M[0, 0] * M[2, 1]
+    c20 = M[0, 1] * M[1, 2] - M[0, 2] * M[1, 1]
+    c21 = M[0, 2] * M[1, 0] - M[0, 0] * M[1, 2]
+    c22 = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    out[0] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det
+    out[1] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det
+    out[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det
+
+
+@njit(cache=True)
 def _deriv(x: np.ndarray, f: np.ndarray, m_l: float, mQ: np.ndarray, l: np.ndarray,
            g: float, dx: np.ndarray) -> None:
     """x = [x_l, v_l, q_1, dq_1, ..., q_n, dq_n]; dx its derivative."""
@@ -62,7 +80,8 @@ def _deriv(x: np.ndarray, f: np.ndarray, m_l: float, mQ: np.ndarray, l: np.ndarr
             rhs[a] += alpha[i] * x[o + a]
             for b in range(3):
                 M[a, b] += mQ[i] * x[o + a] * x[o + b]
-    s = np.linalg.solve(M, rhs)
+    s = np.empty(3)
+    solve3(M, rhs, s)
     for m in range(3):
         dx[m] = x[3 + m]
         dx[3 + m] = -s[m]
@@ -95,6 +114,7 @@ def predict_coupled(x0: np.ndarray, R: np.ndarray, thrust: np.ndarray, rates: np
     k2 = np.empty_like(x)
     k3 = np.empty_like(x)
     k4 = np.empty_like(x)
+    xs = np.empty_like(x)
     tau = 0.0
     for _ in range(substeps):
         for stage in range(4):
@@ -110,12 +130,19 @@ def predict_coupled(x0: np.ndarray, R: np.ndarray, thrust: np.ndarray, rates: np
             if stage == 0:
                 _deriv(x, f, m_l, mQ, l, g, k1)
             elif stage == 1:
-                _deriv(x + 0.5 * h * k1, f, m_l, mQ, l, g, k2)
+                for j in range(x.shape[0]):
+                    xs[j] = x[j] + 0.5 * h * k1[j]
+                _deriv(xs, f, m_l, mQ, l, g, k2)
             elif stage == 2:
-                _deriv(x + 0.5 * h * k2, f, m_l, mQ, l, g, k3)
+                for j in range(x.shape[0]):
+                    xs[j] = x[j] + 0.5 * h * k2[j]
+                _deriv(xs, f, m_l, mQ, l, g, k3)
             else:
-                _deriv(x + h * k3, f, m_l, mQ, l, g, k4)
-        x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+                for j in range(x.shape[0]):
+                    xs[j] = x[j] + h * k3[j]
+                _deriv(xs, f, m_l, mQ, l, g, k4)
+        for j in range(x.shape[0]):
+            x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
         tau += h
     for i in range(n):
         o = 6 + 6 * i
@@ -126,6 +153,36 @@ def predict_coupled(x0: np.ndarray, R: np.ndarray, thrust: np.ndarray, rates: np
         for m in range(3):
             x[o + 3 + m] -= d * x[o + m]
     return x
+
+
+@njit(cache=True)
+def predict_state(x_l: np.ndarray, v_l: np.ndarray, q: np.ndarray, dq: np.ndarray,
+                  R: np.ndarray, thrust: np.ndarray, rates: np.ndarray, f_fixed: np.ndarray,
+                  ideal: bool, m_l: float, mQ: np.ndarray, l: np.ndarray, g: float,
+                  dt: float, substeps: int) -> tuple:
+    """``predict_coupled`` on unpacked arrays: returns (x_l, v_l, q, dq, x_Q, v_Q)."""
+    n = mQ.shape[0]
+    x0 = np.empty(6 + 6 * n)
+    for m in range(3):
+        x0[m] = x_l[m]
+        x0[3 + m] = v_l[m]
+        for i in range(n):
+            x0[6 + 6 * i + m] = q[i, m]
+            x0[9 + 6 * i + m] = dq[i, m]
+    x = predict_coupled(x0, R, thrust, rates, f_fixed, ideal, m_l, mQ, l, g, dt, substeps)
+    xl = x[0:3].copy()
+    vl = x[3:6].copy()
+    qn = np.empty((n, 3))
+    dqn = np.empty((n, 3))
+    xQ = np.empty((n, 3))
+    vQ = np.empty((n, 3))
+    for i in range(n):
+        for m in range(3):
+            qn[i, m] = x[6 + 6 * i + m]
+            dqn[i, m] = x[9 + 6 * i + m]
+            xQ[i, m] = xl[m] - l[i] * qn[i, m]
+            vQ[i, m] = vl[m] - l[i] * dqn[i, m]
+    return xl, vl, qn, dqn, xQ, vQ
 
 
 @njit(cache=True)
