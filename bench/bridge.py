@@ -2,8 +2,9 @@
 
 1. Lockstep real-time factor: two vehicles, a trivial hover client at 100 Hz
    (one SET_ATTITUDE_TARGET per vehicle per 10 ms step, thrust from a PD on
-   LOCAL_POSITION_NED), with PX4's default telemetry and with the client asking
-   only for what it uses. Bridge and client run in separate processes.
+   LOCAL_POSITION_NED; it decodes only that and the step markers), with PX4's
+   default telemetry and with the client asking only for what it uses. Bridge and
+   client run in separate processes.
 2. Real-time mode: lateness of every timestamped telemetry message against its
    schedule (the simulated time it is stamped with, mapped to the wall clock),
    measured inside the bridge when the datagram is handed to the socket.
@@ -43,7 +44,12 @@ def _serve(mode: str, seconds: float, conn, record: bool) -> None:
     threading.Timer(seconds, stop.set).start()
     conn.send("ready")
     t0 = time.perf_counter()
-    rt.run(stop)
+    if os.environ.get("BRIDGE_PROFILE"):
+        import cProfile
+
+        cProfile.runctx("rt.run(stop)", globals(), locals(), os.environ["BRIDGE_PROFILE"])
+    else:
+        rt.run(stop)
     wall = time.perf_counter() - t0
     rt.close()
     lat = np.array(rt.lateness or [0.0])
@@ -58,6 +64,7 @@ def lockstep_rtf(seconds: float, reduced: bool) -> dict:
     proc.start()
     assert parent.recv() == "ready"
     gcs = Gcs([REMOTE, REMOTE + 1], [PORT, PORT + 1])
+    gcs.only = {M.MAVLINK_MSG_ID_LOCAL_POSITION_NED, M.MAVLINK_MSG_ID_COMMAND_ACK}
     sysids = [1, 2]
     z = [0.0, 0.0]
     vz = [0.0, 0.0]

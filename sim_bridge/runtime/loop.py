@@ -3,7 +3,7 @@ clock (real time) or by the lockstep protocol (``docs/bridge.md``)."""
 
 from __future__ import annotations
 
-import selectors
+import select
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -104,36 +104,31 @@ class BridgeRuntime:
 
     # ------------------------------------------------------------------ loop
     def run(self, stop: threading.Event) -> None:
-        sel = selectors.DefaultSelector()
         index = {}
         for i, links in enumerate(self.endpoints.vehicles):
             for link, ep in enumerate(links):
-                sel.register(ep, selectors.EVENT_READ)
                 index[ep] = (i, link)
-        if self.endpoints.mocap is not None:
-            sel.register(self.endpoints.mocap, selectors.EVENT_READ)
+        readable = self.endpoints.all()
         self.clock.start(self.engine.k)
         self._last_step_wall = self.time_source()
         self._flush()
-        try:
-            while not stop.is_set():
-                timeout = self._pace()
-                for key, _ in sel.select(timeout):
-                    ep = key.fileobj
-                    msgs = ep.receive()
-                    if ep not in index or not msgs:
-                        continue
-                    if not self.lockstep_active:
-                        self.engine.advance_to(max(self.engine.k, self.clock.step_now()))
-                    i, link = index[ep]
-                    for m in msgs:
-                        try:
-                            self._deliver(i, link, m)
-                        except Exception as exc:  # a bug must not take the vehicles down
-                            self.handler_errors.append(f"{m.get_type()}: {exc!r}")
-                self._flush()
-        finally:
-            sel.close()
+        while not stop.is_set():
+            timeout = self._pace()
+            # select(2) waits to the microsecond; epoll rounds timeouts up to 1 ms
+            ready, _, _ = select.select(readable, [], [], timeout)
+            for ep in ready:
+                msgs = ep.receive()
+                if ep not in index or not msgs:
+                    continue
+                if not self.lockstep_active:
+                    self.engine.advance_to(max(self.engine.k, self.clock.step_now()))
+                i, link = index[ep]
+                for m in msgs:
+                    try:
+                        self._deliver(i, link, m)
+                    except Exception as exc:  # a bug must not take the vehicles down
+                        self.handler_errors.append(f"{m.get_type()}: {exc!r}")
+            self._flush()
 
     def _pace(self) -> float:
         """Advance simulated time as the clock mode allows; return the select timeout."""
@@ -142,8 +137,8 @@ class BridgeRuntime:
             if self.gate.ready():
                 eng.advance_to(eng.k + self.gate.step_k)
                 self.steps_done += 1
-                self._flush()
                 self._step_markers(self.gate.consume())
+                self._flush()  # one datagram per vehicle and step, its marker last
                 self._last_step_wall = self.time_source()
                 return 0.0
             now = self.time_source()
@@ -151,7 +146,8 @@ class BridgeRuntime:
             if timeout_s is not None and now - self._last_step_wall > timeout_s:
                 self._set_lockstep(False)  # the client went away: fall back to real time
                 return 0.0
-            if now - self._last_idle_hb >= IDLE_HEARTBEAT_S:
+            if (now - self._last_idle_hb >= IDLE_HEARTBEAT_S
+                    and now - self._last_step_wall >= IDLE_HEARTBEAT_S):
                 self._last_idle_hb = now
                 for ap in eng.autopilots:  # discovery while no step is taken
                     ap.send(heartbeat(ap, eng.now))
@@ -203,11 +199,14 @@ class BridgeRuntime:
         for i, source in done:
             ack = M.MAVLink_command_ack_message(LOCKSTEP_USER_COMMAND, M.MAV_RESULT_ACCEPTED, 100,
                                                 t_ms, *source)
-            self.endpoints.vehicles[i][0].send([ack])
+            self.engine.autopilots[i].outbox[0].append(ack)
 
     def _flush(self) -> None:
         record = self.lateness is not None and not self.lockstep_active
         wall = self.time_source() if record else 0.0
+        tr = self.engine.tracker
+        if tr is not None and self.endpoints.mocap is not None:
+            self.endpoints.mocap.send(tr.take_outbox())  # before the vehicles' step markers
         for i, ap in enumerate(self.engine.autopilots):
             for link, ep in enumerate(self.endpoints.vehicles[i]):
                 msgs = ap.take_outbox(link)
@@ -218,9 +217,6 @@ class BridgeRuntime:
                             self.lateness.append(wall - self.clock.wall_of(t_ms / 1000 /
                                                                            self.engine.dt))
                 ep.send(msgs)
-        tr = self.engine.tracker
-        if tr is not None and self.endpoints.mocap is not None:
-            self.endpoints.mocap.send(tr.take_outbox())
 
     def close(self) -> None:
         self.endpoints.close()

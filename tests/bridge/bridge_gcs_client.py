@@ -50,6 +50,7 @@ class Gcs:
             self.rx.append(rx)
         self.raw: list[tuple[int, bytes]] = []
         self.keep_raw = False
+        self.only: set[int] | None = None  # decode only these message ids (fast clients)
         self.time_ms = 0
 
     def close(self) -> None:
@@ -74,9 +75,23 @@ class Gcs:
                     break
                 if self.keep_raw:
                     self.raw.append((i, data))
-                for m in self.rx[i].parse_buffer(data) or []:
-                    if m.get_type() != "BAD_DATA":
-                        out.append((i, m))
+                msgs = (self._decode_only(i, data) if self.only is not None
+                        else self.rx[i].parse_buffer(data) or [])
+                out.extend((i, m) for m in msgs if m.get_type() != "BAD_DATA")
+        return out
+
+    def _decode_only(self, i: int, data: bytes) -> list:
+        """Walk the MAVLink 2 frames of a datagram, decoding only the wanted ids."""
+        out, k = [], 0
+        while k + 12 <= len(data) and data[k] == 0xFD:
+            n = 12 + data[k + 1] + (13 if data[k + 2] & 1 else 0)
+            msgid = data[k + 7] | data[k + 8] << 8 | data[k + 9] << 16
+            if msgid in self.only:
+                try:
+                    out.append(self.rx[i].decode(bytearray(data[k:k + n])))
+                except Exception:
+                    pass
+            k += n
         return out
 
     def collect(self, seconds: float) -> list[tuple[int, object]]:
