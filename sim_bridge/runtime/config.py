@@ -47,13 +47,13 @@ class LockstepConfig:
     """
 
     step_s: float = 0.01
-    client_timeout_s: float = 5.0
+    client_timeout_s: float | None = 5.0  # after the first step; None: wait forever
     free_run_rate: float = 1.0
 
     def __post_init__(self) -> None:
         if not self.step_s > 0:
             raise ValueError("lockstep.step_s: must be > 0")
-        if not self.client_timeout_s > 0:
+        if self.client_timeout_s is not None and not self.client_timeout_s > 0:
             raise ValueError("lockstep.client_timeout_s: must be > 0")
         if not self.free_run_rate > 0:
             raise ValueError("lockstep.free_run_rate: must be > 0")

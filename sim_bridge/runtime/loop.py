@@ -143,7 +143,8 @@ class BridgeRuntime:
                 return 0.0
             now = self.time_source()
             timeout_s = self.config.lockstep.client_timeout_s
-            if timeout_s is not None and now - self._last_step_wall > timeout_s:
+            if (timeout_s is not None and self.steps_done > 0
+                    and now - self._last_step_wall > timeout_s):
                 self._set_lockstep(False)  # the client went away: fall back to real time
                 return 0.0
             if (now - self._last_idle_hb >= IDLE_HEARTBEAT_S
@@ -158,6 +159,7 @@ class BridgeRuntime:
         return min(max(wait, 0.0), MAX_WAIT_S)
 
     def _set_lockstep(self, active: bool) -> None:
+        active = active and bool(self.gate.gated)
         if active == self.lockstep_active:
             return
         self.lockstep_active = active
@@ -174,8 +176,9 @@ class BridgeRuntime:
             self._lockstep_command(i, link, m, source)
             return
         self.engine.handle(i, link, m)
-        if self.lockstep_active and mtype == "SET_ATTITUDE_TARGET" and m.target_system in (
+        if self.mode == LOCKSTEP and mtype == "SET_ATTITUDE_TARGET" and m.target_system in (
                 0, ap.sysid):
+            self._set_lockstep(True)  # a tick resumes lockstep after a client timeout
             self.gate.tick(i, source)
 
     def _lockstep_command(self, i: int, link: int, m: MAVLinkMessage, source) -> None:
