@@ -116,11 +116,16 @@ def preflight(spec: MissionSpec) -> PreflightReport:
             unit = _UNITS[v.quantity]
             first = (f"{who}: {v.quantity} {v.value:.2f} {unit} {_WORD[v.quantity]} the limit "
                      f"{v.limit:g} {unit} at t = {v.t:.2f} s")
-    if first is None:
+    if first is None and spec.safety.geofence is not None:
+        fence = spec.safety.geofence
+        lo, hi = np.array(fence.min), np.array(fence.max)
+        reach = max(v.cable_length for v in spec.vehicles)  # vehicles are within l_i
         for t in _sample_times(spec):
+            x_l = traj.jet(float(t))[0]
+            if np.all(x_l - reach >= lo) and np.all(x_l + reach <= hi):
+                continue  # the whole cable sphere is inside: no need for the flat map
             st = forward(traj.jet(float(t)), model)
-            bodies = [("load", traj.jet(float(t))[0])]
-            bodies += [(f"vehicle {i}", st.x_Q[i, 0]) for i in range(spec.n)]
+            bodies = [("load", x_l)] + [(f"vehicle {i}", st.x_Q[i, 0]) for i in range(spec.n)]
             first = _fence_violation(spec, float(t), bodies)
             if first:
                 break
