@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,7 +14,8 @@ def _arr(name: str, value: object, shape: tuple[int, ...]) -> np.ndarray:
     a = np.array(value, dtype=float)
     if a.shape != shape:
         raise ValueError(f"{name}: expected shape {shape}, got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    # one reduction instead of an elementwise test (the arrays are tiny, called per cycle)
+    if not math.isfinite(float(np.add.reduce(a, axis=None))):
         raise ValueError(f"{name}: must be finite")
     return a
 
@@ -81,7 +83,7 @@ class ControllerState:
             object.__setattr__(self, "x_l", _arr("x_l", self.x_l, (3,)))
             object.__setattr__(self, "v_l", _arr("v_l", self.v_l, (3,)))
             q = _arr("q", self.q, (n, 3))
-            if np.any(np.abs(np.linalg.norm(q, axis=1) - 1.0) > _UNIT_TOL):
+            if np.abs(np.einsum("ij,ij->i", q, q) - 1.0).max() > 2.0 * _UNIT_TOL:
                 raise ValueError("q: cable directions must be unit vectors")
             object.__setattr__(self, "q", q)
             object.__setattr__(self, "dq", _arr("dq", self.dq, (n, 3)))

@@ -13,11 +13,16 @@ import numpy as np
 from .base import JET_ORDER, _finite, _vec3
 
 
-def _sin_jet(amplitude: float, w: float, phase: float, t: float) -> np.ndarray:
-    """d^k/dt^k of amplitude * sin(w t + phase), k = 0..5."""
+def _sin_jet(amplitude: float, w: float, phase: float, t: float) -> tuple[float, ...]:
+    """d^k/dt^k of amplitude * sin(w t + phase), k = 0..5 (d^k sin x = sin(x + k pi/2))."""
     th = w * t + phase
-    return np.array([amplitude * w**k * math.sin(th + k * math.pi / 2)
-                     for k in range(JET_ORDER + 1)])
+    s = math.sin(th)
+    c = math.cos(th)
+    a1 = amplitude * w
+    a2 = a1 * w
+    a3 = a2 * w
+    a4 = a3 * w
+    return (amplitude * s, a1 * c, -a2 * s, -a3 * c, a4 * s, a4 * w * c)
 
 
 def _positive(name: str, value: float) -> float:
