@@ -129,13 +129,19 @@ class CoopliftApp(App):
         return True
 
     def action_abort(self) -> None:
-        if self.flight is None or not self.flight.running:
+        flight = self.flight
+        if flight is None or not flight.running:
             return
-        first = self.flight.abort_started is None
-        self.flight.abort()
-        if first and self.run_screen is not None:
-            self.run_screen.model.log(f"ABORT requested: SIGINT to the flight process "
-                                      f"{self.flight.pid}")
+        before = list(flight.signals_sent)
+        flight.abort()
+        sent = flight.signals_sent[len(before):]
+        if self.run_screen is not None and sent:
+            what = ("ABORT requested: SIGINT to the flight process" if not before
+                    else f"abort forced: {sent[0]} to the flight process")
+            self.run_screen.model.log(f"{what} {flight.pid}")
+        elif before:
+            self.notify("abort already sent; press again to force the next step",
+                        severity="warning", timeout=3)
         self.refresh_bindings()
 
     def action_quit_app(self) -> None:

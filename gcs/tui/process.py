@@ -2,10 +2,14 @@
 
 Running the flight in its own process means a hung link can never freeze the UI,
 and the abort is a signal: ``fly`` (and ``sim``) turn SIGINT into the abort to all
-vehicles. If the child does not exit within ``AbortPolicy.repeat_after_s`` it gets
-SIGINT again, then SIGTERM, then SIGKILL (to its whole process group, so an
-embedded bridge goes too). Escalation advances in ``poll()``, driven by the UI's
-timer, with time read from a clock object.
+vehicles. A flight that is carrying out its abort keeps writing its files
+(``note_progress``), and is left to finish it; one that has gone quiet for
+``AbortPolicy.repeat_after_s`` gets SIGINT again (fly: hard exit, the abort sent
+once), then SIGTERM, then SIGKILL (to its whole process group, so an embedded
+bridge goes too); past ``give_up_s`` the escalation goes on even if it still
+writes. Pressing abort again forces the next step, at most every
+``force_interval_s``. Escalation advances in ``poll()``, driven by the UI's timer,
+with time read from a clock object.
 """
 
 from __future__ import annotations
@@ -26,16 +30,23 @@ EXIT_MEANING = {0: "completed", 1: "aborted", 2: "invalid mission", 3: "link fai
 
 @dataclass(frozen=True)
 class AbortPolicy:
-    """Seconds after the first SIGINT at which to escalate."""
+    """Seconds without output from the aborting flight before each escalation step,
+    the bound after which it escalates regardless, and the least interval between
+    two forced steps (a double key press must not hard-exit a landing)."""
 
     repeat_after_s: float = 3.0  # second SIGINT
     term_after_s: float = 6.0  # SIGTERM to the process group
     kill_after_s: float = 9.0  # SIGKILL to the process group
+    give_up_s: float = 120.0
+    force_interval_s: float = 2.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.repeat_after_s < self.term_after_s < self.kill_after_s:
             raise ValueError("AbortPolicy: expected 0 < repeat_after_s < term_after_s "
                              "< kill_after_s")
+        if self.give_up_s <= 0.0 or self.force_interval_s < 0.0:
+            raise ValueError("AbortPolicy: give_up_s must be positive and "
+                             "force_interval_s not negative")
 
 
 @dataclass(frozen=True)
@@ -84,6 +95,8 @@ class FlightProcess:
         self.argv = argv if argv is not None else request.argv()
         self.proc: subprocess.Popen[bytes] | None = None
         self.abort_started: float | None = None
+        self.last_progress: float | None = None
+        self.last_signal: float | None = None
         self.signals_sent: list[str] = []
         self._logs: list[IO[bytes]] = []
 
@@ -128,14 +141,30 @@ class FlightProcess:
         except ProcessLookupError:
             return
         self.signals_sent.append(sig.name)
+        self.last_signal = self.clock.now()
+
+    _STEPS = ((signal.SIGINT, False), (signal.SIGTERM, True), (signal.SIGKILL, True))
+
+    def _next_step(self) -> None:
+        k = len(self.signals_sent)  # 1 after the first SIGINT
+        if 1 <= k <= len(self._STEPS):
+            sig, group = self._STEPS[k - 1]
+            self._signal(sig, group)
+
+    def note_progress(self) -> None:
+        """The flight wrote something: it is alive (its abort is under way)."""
+        self.last_progress = self.clock.now()
 
     def abort(self) -> None:
-        """Ask the flight to abort (SIGINT); repeated calls do not restart the clock."""
+        """Ask the flight to abort (SIGINT). Called again while aborting: force the
+        next escalation step, if ``force_interval_s`` has passed since the last."""
         if not self.running:
             return
         if self.abort_started is None:
             self.abort_started = self.clock.now()
             self._signal(signal.SIGINT, group=False)
+        elif self.clock.now() - self.last_signal >= self.policy.force_interval_s:
+            self._next_step()
 
     def poll(self) -> int | None:
         """Exit code once exited, else None; advances an abort's escalation."""
@@ -146,13 +175,17 @@ class FlightProcess:
             self._close_logs()
             return code
         if self.abort_started is not None:
-            waited = self.clock.now() - self.abort_started
             p = self.policy
-            steps = [(p.repeat_after_s, signal.SIGINT, False), (p.term_after_s,
-                     signal.SIGTERM, True), (p.kill_after_s, signal.SIGKILL, True)]
-            for k, (after, sig, group) in enumerate(steps, start=1):
-                if waited >= after and len(self.signals_sent) == k:
-                    self._signal(sig, group)
+            now = self.clock.now()
+            quiet = now - max(self.abort_started, self.last_progress or self.abort_started,
+                              self.last_signal)
+            thresholds = (p.repeat_after_s, p.term_after_s - p.repeat_after_s,
+                          p.kill_after_s - p.term_after_s)
+            k = len(self.signals_sent)
+            overdue = now - self.abort_started >= p.give_up_s
+            if k <= len(thresholds) and (quiet >= thresholds[k - 1] or overdue
+                                         and now - self.last_signal >= thresholds[k - 1]):
+                self._next_step()
         return None
 
     def stderr_tail(self, lines: int = 5) -> list[str]:

@@ -93,6 +93,8 @@ class LiveSource:
             return False
         code = self.process.poll()
         changed = self._drain()
+        if changed:
+            self.process.note_progress()
         if code is not None:
             self._drain()
             self.finished = True

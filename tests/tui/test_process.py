@@ -77,3 +77,49 @@ def test_stderr_of_a_failed_child_is_kept(tmp_path: Path) -> None:
     assert proc.poll() == 2  # invalid mission
     tail = proc.stderr_tail()
     assert len(tail) == 1 and "missing.yaml" in tail[0]
+
+
+def _started_stubborn(tmp_path: Path, clock: ManualClock, policy: AbortPolicy
+                      ) -> tuple[FlightProcess, Path]:
+    marker = tmp_path / "marker.txt"
+    req = RunRequest("sim", Path("unused.yaml"), tmp_path / "out")
+    proc = FlightProcess(req, clock, policy, argv=[sys.executable, "-c", _STUBBORN, str(marker)])
+    proc.start()
+    _wait(lambda: marker.exists())
+    return proc, marker
+
+
+def test_a_flight_still_writing_is_left_to_finish_its_abort(tmp_path: Path) -> None:
+    clock = ManualClock()
+    policy = AbortPolicy(repeat_after_s=1.0, term_after_s=2.0, kill_after_s=3.0, give_up_s=10.0)
+    proc, marker = _started_stubborn(tmp_path, clock, policy)
+    proc.abort()
+    for _ in range(8):  # 8 s of output: alive and landing, no escalation
+        clock.advance(1.0)
+        proc.note_progress()
+        proc.poll()
+    assert proc.signals_sent == ["SIGINT"]
+    clock.advance(2.5)  # past give_up_s: escalation goes on although it writes
+    proc.note_progress()
+    proc.poll()
+    assert proc.signals_sent == ["SIGINT", "SIGINT"]
+    proc.kill()
+
+
+def test_pressing_abort_again_forces_the_next_step(tmp_path: Path) -> None:
+    clock = ManualClock()
+    policy = AbortPolicy(repeat_after_s=5.0, term_after_s=10.0, kill_after_s=15.0,
+                         force_interval_s=2.0)
+    proc, marker = _started_stubborn(tmp_path, clock, policy)
+    proc.abort()
+    clock.advance(1.0)
+    proc.abort()  # a double press: ignored
+    assert proc.signals_sent == ["SIGINT"]
+    clock.advance(1.5)
+    proc.abort()
+    assert proc.signals_sent == ["SIGINT", "SIGINT"]
+    clock.advance(2.0)
+    proc.abort()
+    assert proc.signals_sent == ["SIGINT", "SIGINT", "SIGTERM"]
+    _wait(lambda: proc.poll() is not None)
+    assert proc.poll() == -15
