@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcs.control import ControllerState, ControlOutput, quat_to_rotation
+from gcs.control import ControllerState, ControlOutput
 from gcs.link.thrust_model import ThrustModel
 from gcs.trajectory import Trajectory
 
@@ -64,6 +64,21 @@ class CycleResult:
     abort: str | None  # why the run must stop now (None: carry on)
 
 
+def rotations(quat: np.ndarray) -> np.ndarray:
+    """(n, 4) unit quaternions (w, x, y, z), body FRD -> NED, to (n, 3, 3) matrices.
+
+    Scalar code: for a handful of vehicles per cycle it is several times faster than
+    array expressions (same result as ``gcs.control.quat_to_rotation``).
+    """
+    out = []
+    for w, x, y, z in quat.tolist():
+        k = 2.0 / (w * w + x * x + y * y + z * z)
+        out.append([[1 - k * (y * y + z * z), k * (x * y - w * z), k * (x * z + w * y)],
+                    [k * (x * y + w * z), 1 - k * (x * x + z * z), k * (y * z - w * x)],
+                    [k * (x * z - w * y), k * (y * z + w * x), 1 - k * (x * x + y * y)]])
+    return np.array(out)
+
+
 def tilt_deg(R: np.ndarray) -> np.ndarray:
     """Angle between each body z axis and the vertical (deg), from (n, 3, 3) rotations."""
     return np.degrees(np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0)))
@@ -84,13 +99,13 @@ class ControlCycle:
         self.monitor = monitor
 
     def controller_state(self, m: Measurement, R: np.ndarray | None = None) -> ControllerState:
-        R = quat_to_rotation(m.quat) if R is None else R
+        R = rotations(m.quat) if R is None else R
         if m.x_l is None:
             return ControllerState.from_vehicles(m.t, m.x_quads, m.v_quads, R, m.omega)
         return ControllerState.from_positions(m.t, m.x_l, m.v_l, m.x_quads, m.v_quads, R, m.omega)
 
     def step(self, m: Measurement) -> CycleResult:
-        R = quat_to_rotation(m.quat)
+        R = rotations(m.quat)
         state = self.controller_state(m, R)
         if self.compensator is not None:
             state = self.compensator.predict(state)

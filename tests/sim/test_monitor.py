@@ -52,3 +52,17 @@ def test_thrust_saturation_needs_to_last() -> None:
     assert mon.check(*_case(t=1.7, thrust=(30.0, 18.0))) is None
     message = mon.check(*_case(t=1.8, thrust=(30.0, 18.0)))
     assert message is not None and message.startswith("vehicle 0: thrust saturated")
+
+
+def test_cycle_rotations_match_the_controllers_conversion() -> None:
+    from gcs.control import quat_to_rotation
+    from gcs.runner.cycle import rotations, tilt_deg
+
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(5, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    R = rotations(q)
+    assert np.allclose(R, quat_to_rotation(q), atol=1e-14)
+    assert np.allclose(np.einsum("nij,nkj->nik", R, R), np.eye(3), atol=1e-12)
+    level = rotations(np.array([[1.0, 0.0, 0.0, 0.0]]))
+    assert tilt_deg(level)[0] == 0.0
