@@ -77,3 +77,19 @@ def test_gcs_link_on_its_own_port(start_bridge):
         assert acks(gcs.collect(0.2)) == []  # the offboard link did not get that ACK
     finally:
         qgc.close()
+
+
+def test_bridge_process_serves_lockstep_and_stops():
+    from sim_bridge.bridge import BridgeProcess
+
+    s = ground_vehicles(1, port_base=27780, remote_base=27740)
+    gcs = Gcs([27740], [27780])
+    bp = BridgeProcess(*s.args()).start()
+    try:
+        assert "udp://127.0.0.1:27780" in bp.describe()
+        assert gcs.run_steps(5, [1]) == 50
+    finally:
+        bp.stop()
+        gcs.close()
+    with BridgeProcess(*s.args()):  # the ports are free again
+        pass
