@@ -15,6 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
 
+from .clock import Clock
 from .mav import MAVLinkMessage, mavlink
 from .statustext import StatusText
 
@@ -126,13 +127,17 @@ class CommandQueue:
     """Per-vehicle command sender. ``tick`` drives timeouts; ``on_ack``/``on_text`` feed it."""
 
     def __init__(self, vehicle: str, own_sysid: int, own_compid: int,
-                 timing: CommandTiming, send: Callable[[MAVLinkMessage], bool]) -> None:
+                 timing: CommandTiming, send: Callable[[MAVLinkMessage], bool],
+                 wall: Clock) -> None:
         self.vehicle = vehicle
         self._own = (own_sysid, own_compid)
         self._t = timing
         self._send = send
         self._queue: deque[PendingCommand] = deque()
         self._active: PendingCommand | None = None
+        # duplicate ACKs follow within milliseconds of wall time whatever the link clock
+        # does (a lockstep clock may stand still), so the guard is timed on the wall
+        self._wall = wall
         self._last_done: dict[int, float] = {}
         self.stray_acks = 0
 
@@ -163,7 +168,7 @@ class CommandQueue:
                                   now - start, tuple(pc.texts), pc.progress,
                                   self._t.report_severity_max)
         pc.state = _State.DONE
-        self._last_done[pc.command] = now
+        self._last_done[pc.command] = self._wall.now()
         if pc is self._active:
             self._active = None
 
@@ -178,7 +183,7 @@ class CommandQueue:
             nxt = self._queue[0]
             last = self._last_done.get(nxt.command)
             # a duplicate ACK of the previous identical command must not answer this one
-            if last is not None and now < last + self._t.ack_dedupe_s:
+            if last is not None and self._wall.now() < last + self._t.ack_dedupe_s:
                 return
             self._queue.popleft()
             self._active = nxt

@@ -43,7 +43,7 @@ class GroundLink:
         self.config = config
         self.clock: Clock = clock if clock is not None else WallClock()
         self._unix: Clock = unix_clock if unix_clock is not None else UnixClock()
-        self._wall: Clock = wall if wall is not None else WallClock()
+        self.wall: Clock = wall if wall is not None else WallClock()  # bounds blocking waits
         self.channels: dict[str, Channel] = {}
         self.vehicles: list[VehicleLink] = []
         self.load: LoadTrackerLink | None = None
@@ -52,7 +52,10 @@ class GroundLink:
         self._t0 = 0.0
         self._next_heartbeat = 0.0
         self.unknown: dict[tuple[str, int, int], int] = {}
-        self.pollers: list[Callable[[float], None]] = []  # extra per-poll work (lockstep)
+        self._setup_results: dict[int, tuple[CommandResult, ...]] = {}
+        self._discovery_timeout = 0.0
+        # listeners see each frame of a bound vehicle first; True consumes it (lockstep markers)
+        self.listeners: list[Callable[[VehicleLink, MAVLinkMessage, float], bool]] = []
         self._timing = CommandTiming(config.command_timeout_s, config.command_retries,
                                      config.command_in_progress_timeout_s,
                                      config.ack_dedupe_s, config.statustext_grace_s)
@@ -88,7 +91,7 @@ class GroundLink:
         for i, ep in enumerate(cfg.vehicles):
             ch = self.channels[parse_url(ep.url).key]
             v = VehicleLink(i, cfg.vehicle_name(i), ep, ch, cfg.own_sysid, cfg.own_compid,
-                            self._timing, cfg.statustext_chunk_timeout_s)
+                            self._timing, cfg.statustext_chunk_timeout_s, self.wall)
             self.vehicles.append(v)
             self._by_channel.setdefault(id(ch), []).append(v)
         if cfg.load_tracker is not None:
@@ -125,8 +128,6 @@ class GroundLink:
             self._send_heartbeats(now)
         for v in self.vehicles:
             v.tick(now)
-        for f in self.pollers:
-            f(now)
         return n
 
     def wait_readable(self, timeout_s: float) -> bool:
@@ -154,6 +155,9 @@ class GroundLink:
         vehicles = self._by_channel.get(id(ch), [])
         for v in vehicles:
             if v.bound and v.claims(msg):
+                for f in self.listeners:
+                    if f(v, msg, now):
+                        return
                 v.handle(msg, now)
                 return
         taken = {v.sysid for v in vehicles if v.bound}
@@ -177,38 +181,49 @@ class GroundLink:
         return [k for k in self.unknown if (k[0], k[1]) not in claimed]
 
     # -- discovery --------------------------------------------------------------
-    def connect(self, timeout_s: float, wait_step_s: float = 0.01) -> DiscoveryReport:
-        """Open, wait up to ``timeout_s`` for every vehicle's HEARTBEAT (and the tracker),
-        read AUTOPILOT_VERSION and request telemetry rates. Never raises for a missing
-        vehicle: the report names it (``report.raise_for_missing()`` if that is fatal)."""
+    def connect(self, timeout_s: float, wait_for_tracker: bool = True,
+                wait_step_s: float = 0.01) -> DiscoveryReport:
+        """Open, wait up to ``timeout_s`` for every vehicle's HEARTBEAT (and the tracker,
+        unless ``wait_for_tracker`` is False: in lockstep it speaks only once time moves,
+        see ``Lockstep.connect``), read AUTOPILOT_VERSION and request telemetry rates.
+        Never raises for a missing vehicle: the report names it
+        (``report.raise_for_missing()`` if that is fatal)."""
         self.open()
-        start, wall_end = self.clock.now(), self._wall.now() + timeout_s
+        start, wall0 = self.clock.now(), self.wall.now()
+        wall_end = wall0 + timeout_s
 
         def all_found() -> bool:
-            return all(v.found for v in self.vehicles) and (self.load is None or self.load.found)
+            tracker_ok = self.load is None or self.load.found or not wait_for_tracker
+            return all(v.found for v in self.vehicles) and tracker_ok
 
         while not all_found():
             self.poll()
-            if self.clock.now() - start >= timeout_s or self._wall.now() >= wall_end:
+            if self.clock.now() - start >= timeout_s or self.wall.now() >= wall_end:
                 break
             self.wait_readable(wait_step_s)
         setup: dict[int, list[PendingCommand]] = {}
         for v in self.vehicles:
             if v.found:
                 setup[v.index] = self._setup_vehicle(v)
-        results = self.wait([p for ps in setup.values() for p in ps])
-        by_pc = dict(zip([id(p) for ps in setup.values() for p in ps], results, strict=True))
+        pcs = [p for ps in setup.values() for p in ps]
+        by_pc = dict(zip([id(p) for p in pcs], self.wait(pcs), strict=True))
+        self._setup_results = {i: tuple(by_pc[id(p)] for p in ps) for i, ps in setup.items()}
+        self._discovery_timeout = timeout_s
+        return self.report(self.wall.now() - wall0)
+
+    def report(self, elapsed_s: float = 0.0) -> DiscoveryReport:
+        """The discovery report as things stand now (``connect`` returns the first one)."""
         reports = []
         for v in self.vehicles:
             hb = v.heartbeat
             reports.append(VehicleReport(
                 v.index, v.name, v.endpoint.url, v.found, v.sysid, v.compid, v.mode, v.armed,
                 hb.system_status if hb else None, v.autopilot,
-                tuple(by_pc[id(p)] for p in setup.get(v.index, []))))
+                self._setup_results.get(v.index, ())))
         tracker = None
         if self.load is not None:
             tracker = TrackerReport(self.load.endpoint.url, self.load.sysid, self.load.found)
-        return DiscoveryReport(tuple(reports), tracker, timeout_s, self.clock.now() - start,
+        return DiscoveryReport(tuple(reports), tracker, self._discovery_timeout, elapsed_s,
                                tuple(self.unknown_sources()))
 
     def _setup_vehicle(self, v: VehicleLink) -> list[PendingCommand]:
@@ -283,12 +298,12 @@ class GroundLink:
              while_waiting: Callable[[], None] | None = None,
              wait_step_s: float = 0.005) -> list[CommandResult]:
         """Pump until every pending command is done; results in the same order."""
-        wall_end = self._wall.now() + self.wait_guard_s(pending)
+        wall_end = self.wall.now() + self.wait_guard_s(pending)
         while not all(p.done for p in pending):
             self.poll()
             if while_waiting is not None:
                 while_waiting()
-            if all(p.done for p in pending) or self._wall.now() >= wall_end:
+            if all(p.done for p in pending) or self.wall.now() >= wall_end:
                 break
             self.wait_readable(wait_step_s)
         now = self.clock.now()
@@ -308,6 +323,7 @@ class GroundLink:
         v.last_setpoint = (now, sp)
         if v.sysid is None:
             return False
+        v.setpoints_sent += 1
         ms = int(round((now - self._t0) * 1000.0))
         return v.send(attitude_target_message(sp, ms, v.sysid, v.compid))
 

@@ -8,6 +8,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from .channel import Channel
+from .clock import Clock
 from .commands import CommandQueue, CommandTiming
 from .config import VehicleEndpoint
 from .mav import MAVLinkMessage, mavlink
@@ -64,7 +65,7 @@ class VehicleLink:
 
     def __init__(self, index: int, name: str, endpoint: VehicleEndpoint, channel: Channel,
                  own_sysid: int, own_compid: int, timing: CommandTiming,
-                 chunk_timeout_s: float) -> None:
+                 chunk_timeout_s: float, wall: Clock) -> None:
         self.index = index
         self.name = name
         self.endpoint = endpoint
@@ -78,9 +79,10 @@ class VehicleLink:
         self.telemetry = VehicleTelemetry()
         self.texts: deque[StatusText] = deque(maxlen=TEXT_HISTORY)
         self._assembler = StatusTextAssembler(chunk_timeout_s)
-        self.commands = CommandQueue(name, own_sysid, own_compid, timing, self._send)
+        self.commands = CommandQueue(name, own_sysid, own_compid, timing, self._send, wall)
         self.message_intervals: dict[int, float] = {}
         self.last_setpoint: tuple[float, RatesThrust] | None = None
+        self.setpoints_sent = 0
 
     def _send(self, msg: MAVLinkMessage) -> bool:
         return self.channel.send_to(msg, self.sysid) if self.sysid is not None else False
