@@ -11,6 +11,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+from gcs.trajectory.base import YawReference
+
 ControllerKind = Literal[
     "cooperative",  # full cascade with inner loop: body rates + thrust (Theorems 4, 5)
     "cooperative-ideal-thrust",  # inner loop neglected: thrust vectors T_Qi r_Qi (Fig. 3)
@@ -217,6 +219,11 @@ class FlatOutputSchedule:
 
     def yaw_rates(self) -> tuple[float, ...]:
         return self.yaw_rate if self.yaw_rate is not None else (0.0,) * self.n
+
+    def yaw_references(self) -> tuple[YawReference, ...]:
+        """One ``gcs.trajectory.YawReference`` per vehicle (psi_i(t) = yaw_i + rate_i t)."""
+        return tuple(YawReference(p, r) for p, r in zip(self.yaw, self.yaw_rates(),
+                                                          strict=True))
 
 
 @dataclass(frozen=True)

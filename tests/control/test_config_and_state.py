@@ -56,6 +56,13 @@ def test_bad_parameters_raise_one_line_naming_the_field(build, field):
     assert "\n" not in str(info.value)
 
 
+def test_yaw_references_follow_the_schedule():
+    sch = FlatOutputSchedule(beta=(0.5, 0.5), yaw=(0.1, -0.2), yaw_rate=(0.0, 0.3))
+    refs = sch.yaw_references()
+    assert refs[0].at(2.0) == (0.1, 0.0)
+    assert refs[1].at(2.0) == pytest.approx((0.4, 0.3))
+
+
 def test_slack_schedule_is_rejected_when_the_controller_is_built():
     cfg = config("cooperative-ideal-thrust", n=3, beta=(0.5, 0.5, 0.5),
                  azimuths=(0.0, 0.2, 0.4))
