@@ -94,10 +94,11 @@ def default_bridge_config(n: int, sysid_start: int = 1, base_instance: int = 0,
     from ..autopilot.config import PX4_GCS_PORT
     from ..autopilot.modes import Mode
 
+    autopilot_kw.setdefault("initial_mode", Mode.AUTO_LOITER)
     aps = tuple(
         AutopilotConfig(sysid=sysid_start + i, instance=base_instance + i,
                         gcs_port=PX4_GCS_PORT + base_instance + i if gcs_link else None,
                         initial_armed=not ground_start, ground_start=ground_start,
-                        initial_mode=Mode.AUTO_LOITER, **autopilot_kw)
+                        **autopilot_kw)
         for i in range(n))
     return BridgeConfig(autopilots=aps, mocap=MocapConfig() if mocap else None)
