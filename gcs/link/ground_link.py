@@ -236,6 +236,8 @@ class GroundLink:
 
     # -- commands ---------------------------------------------------------------
     def _vehicle(self, i: int) -> VehicleLink:
+        if not self.vehicles:
+            raise LinkError("link: not open (call connect() or open() first)")
         if not 0 <= i < len(self.vehicles):
             raise ValueError(f"vehicle: index {i} out of range (0..{len(self.vehicles) - 1})")
         return self.vehicles[i]
@@ -329,7 +331,9 @@ class GroundLink:
 
     def send_rates_thrust_n(self, i: int, rates: Sequence[float], thrust_n: float) -> bool:
         """As ``send_rates_thrust`` with thrust in newtons, through the vehicle's thrust model."""
-        model = self._vehicle(i).endpoint.thrust_model
+        if not 0 <= i < len(self.config.vehicles):
+            raise ValueError(f"vehicle: index {i} out of range")
+        model = self.config.vehicles[i].thrust_model
         if model is None:
             raise ValueError(f"vehicles[{i}].thrust_model: needed to send thrust in newtons")
         return self.send_rates_thrust(i, rates, float(model.normalized(thrust_n)))

@@ -128,3 +128,23 @@ def test_bridge_load_tracker_shares_vehicle_0_port_and_cables_match() -> None:
     finally:
         link.close()
         bridge.stop()
+
+
+def test_bridge_signed_link() -> None:
+    key = bytes(range(1, 33))
+    base = free_udp_port()
+    while base > 60000:
+        base = free_udp_port()
+    setup = presets.ground_vehicles(1, port_base=base + 1, remote_base=base, signing_key=key)
+    bridge = bridge_mod.Bridge(*setup.args(), clock_mode=bridge_mod.REALTIME).start()
+    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),),
+                                 signing_key=key))
+    try:
+        report = link.connect(timeout_s=5.0)
+        assert report.ok and all(r.accepted for r in report.vehicles[0].setup), str(report)
+        assert link.set_mode(0, "OFFBOARD").accepted
+        assert _pump(link, lambda: link.vehicles[0].mode == "OFFBOARD", 2.5)
+        assert link.vehicles[0].telemetry.position is not None
+    finally:
+        link.close()
+        bridge.stop()

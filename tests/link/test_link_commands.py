@@ -161,3 +161,31 @@ def test_a_stalled_clock_cannot_hang_a_blocking_command() -> None:
     finally:
         link.close()
         peer.stop()
+
+
+def test_thrust_in_newtons_goes_through_the_vehicle_thrust_model() -> None:
+    from gcs.link import ThrustModel
+
+    g = free_udp_port()
+    peer = Px4Peer(1, 0, g, telemetry_hz=20).start()
+    model = ThrustModel(max_thrust_n=20.0, thr_mdl_fac=0.5)
+    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}",
+                                                           thrust_model=model),),
+                                 telemetry_rates_hz={}, request_autopilot_version=False))
+    try:
+        assert link.connect(timeout_s=3.0).ok
+        assert link.send_rates_thrust_n(0, (0.1, -0.2, 0.3), 9.0)
+        end = time.monotonic() + 2.0
+        while peer.setpoints == 0 and time.monotonic() < end:
+            time.sleep(0.005)
+        sp = peer.last_setpoint[1]
+        u = sp.thrust
+        # the bridge's per-rotor curve, 4 equal rotors: T = T_max (f u^2 + (1 - f) u)
+        assert abs(20.0 * (0.5 * u * u + 0.5 * u) - 9.0) < 1e-4
+        assert (sp.body_roll_rate, sp.body_yaw_rate) == pytest.approx((0.1, 0.3))
+        with pytest.raises(ValueError, match=r"^vehicles\[0\]\.thrust_model"):
+            GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),))
+                       ).send_rates_thrust_n(0, (0, 0, 0), 1.0)
+    finally:
+        link.close()
+        peer.stop()
