@@ -44,6 +44,7 @@ class Channel:
         # sysid -> address it was last heard from (several vehicles on one udpin port)
         self.peer_of: dict[int, Addr] = {}
         self.bad_frames = 0
+        self.unknown_ids: dict[int, int] = {}
         self.frames_in = 0
         self.frames_out = 0
 
@@ -76,6 +77,12 @@ class Channel:
                     continue
                 if self.tlog is not None:
                     self.tlog.write(m.get_msgbuf())
+                if isinstance(m, mavlink.MAVLink_unknown):
+                    # ids outside the common dialect (PX4's EVENT 410 and friends): pymavlink
+                    # decodes no header for them (source 0/0), so they are logged, not routed
+                    mid = int(m.get_type().rpartition("_")[2])  # "UNKNOWN_410"
+                    self.unknown_ids[mid] = self.unknown_ids.get(mid, 0) + 1
+                    continue
                 self.peer_of[m.get_srcSystem()] = peer
                 self.frames_in += 1
                 n += 1

@@ -110,3 +110,31 @@ def test_port_in_use_is_a_link_error() -> None:
             _link(VehicleEndpoint(f"udpin://:{g}")).open()
     finally:
         first.close()
+
+
+def test_px4_messages_outside_the_dialect_are_logged_not_taken_for_a_system(tmp_path) -> None:
+    import socket
+    import struct
+
+    g = free_udp_port()
+    peer = Px4Peer(1, 0, g).start()
+    link = _link(VehicleEndpoint(f"udpin://:{g}"), telemetry_rates_hz={},
+                 request_autopilot_version=False, tlog_path=tmp_path / "f.tlog")
+    try:
+        assert link.connect(timeout_s=3.0).ok
+        # EVENT (410) as PX4 sends it: unknown to the common dialect
+        frame = struct.pack("<BBBBBBBHB", 0xFD, 4, 0, 0, 9, 1, 1, 410, 0) + b"abcd\x00\x00"
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.sendto(frame, ("127.0.0.1", g))
+        s.close()
+        end = time.monotonic() + 2.0
+        ch = link.vehicles[0].channel
+        while not ch.unknown_ids and time.monotonic() < end:
+            link.poll()
+            link.wait_readable(0.01)
+        assert ch.unknown_ids == {410: 1}
+        assert link.unknown_sources() == [] and 0 not in ch.peer_of
+    finally:
+        link.close()
+        peer.stop()
+    assert (tmp_path / "f.tlog").read_bytes().count(b"abcd") == 1
