@@ -18,12 +18,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gcs.mission import CONTROLLER_KINDS, MissionError, MissionSpec, load_mission, with_overrides
+from gcs.runner.fly_cli import FLY_EXIT_HELP, configure_bridge, configure_fly, run_bridge, run_fly
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 
 EXIT_CODES_HELP = """exit codes:
   check: 0 feasible, 1 infeasible (first violation printed), 2 invalid mission/arguments
-  sim:   0 completed, 1 aborted (infeasible, slack cable, a limit broken), 2 invalid"""
+  sim:   0 completed, 1 aborted (infeasible, slack cable, a limit broken), 2 invalid
+""" + FLY_EXIT_HELP
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -98,7 +100,7 @@ def _configure_sim(p: argparse.ArgumentParser) -> None:
 def _run_sim(args: argparse.Namespace) -> int:
     from gcs.control import make_controller
     from gcs.mission import views
-    from gcs.mission.preflight import preflight
+    from gcs.mission.preflight import flat_model, preflight
     from gcs.runner.simulate import SimViews, simulate
 
     try:
@@ -114,6 +116,7 @@ def _run_sim(args: argparse.Namespace) -> int:
             thrust_models=views.thrust_models(spec),
             limits=views.safety_limits(spec),
             response=views.response_model(spec),
+            flat_model=None if spec.load is None else flat_model(spec, believed=True),
         )
     except (MissionError, ValueError) as exc:
         return _fail(exc, EXIT_INVALID)
@@ -167,6 +170,10 @@ COMMANDS: list[Command] = [
             _configure_sim, _run_sim),
     Command("tui", "terminal mission launcher: missions, preflight, live flight, replay",
             _configure_tui, _run_tui),
+    Command("fly", "fly a mission over MAVLink (embedded bridge in lockstep, or --connect)",
+            configure_fly, run_fly),
+    Command("bridge", "the mission's simulator and emulated PX4 autopilots on UDP",
+            configure_bridge, run_bridge),
 ]
 
 

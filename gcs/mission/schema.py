@@ -124,9 +124,14 @@ TrajectorySpec = Annotated[CircleSpec | HelixSpec | HoverSpec, Field(discriminat
 
 
 class InitialSpec(Section):
-    """Start airborne at the reference's start point plus ``offset`` (the paper's way)."""
+    """Start airborne at the reference's start point plus ``offset`` (the paper's way).
+
+    ``ground_start``: the embedded bridge starts load-free vehicles disarmed on the
+    ground below that point, and ``cooplift fly`` takes off along an anchored segment.
+    """
 
     offset: Vec3 = (0.0, 0.0, 0.0)
+    ground_start: bool = False
 
 
 class GeofenceSpec(Section):
@@ -187,6 +192,8 @@ class MissionSpec(Section):
     def _consistent(self) -> MissionSpec:
         n = len(self.vehicles)
         kind = self.controller.kind
+        if self.initial.ground_start and self.load is not None:
+            raise ValueError("initial.ground_start: only load-free missions start on the ground")
         if self.load is None:
             if kind != "free-flying-quad":
                 raise ValueError(f"load: required by controller.kind {kind!r} "

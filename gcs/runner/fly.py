@@ -1,0 +1,238 @@
+"""``cooplift fly`` end to end: link (+ embedded bridge) -> lifecycle -> outputs.
+
+Writes into the output directory, each file flushed as it is written:
+``flight.tlog`` (every MAVLink frame in and out), ``timeseries.csv`` (one row per
+control cycle of the flown reference, as ``cooplift sim``), ``events.jsonl`` and,
+at the end, ``metrics.json`` (the keys of ``sim`` plus ``abort_reason``,
+``setpoints_sent``, ``telemetry_gaps``, ``exit_code``, ``phase``) and the plots.
+
+With no connection strings the mission's embedded bridge is started in this
+process (a thread), in lockstep by default: its simulated time is the run's clock.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gcs.control import make_controller
+from gcs.link import GroundLink, LinkError
+from gcs.link.clock import WallClock
+from gcs.mission import MissionSpec
+
+from .abort import AbortSettings
+from .cycle import ControlCycle
+from .events import EventLog
+from .fly_monitors import FlyMonitor, FlyMonitorSettings
+from .fly_setup import (
+    FlyViews,
+    Ports,
+    bridge_setup,
+    embedded_urls,
+    link_config,
+    telemetry_rates,
+)
+from .latency import LatencyCompensator
+from .lifecycle import EXIT_LINK, FlightRunner, FlyPlan, FlyResult, Phase
+from .metrics import compute_metrics, write_metrics
+from .monitor import SafetyMonitor
+from .pacing import LockstepPacer, WallPacer
+from .recorder import Recorder
+
+
+@dataclass
+class FlyOptions:
+    """connect: vehicle connection strings (None: start the embedded bridge).
+    tracker: the load tracker's (None: vehicle 0's). realtime: pace on the wall clock
+    (always so with ``connect``; for the embedded bridge, run it in real time too).
+    ports: of the embedded bridge. on_cycle: per-cycle hook (tests inject faults).
+    mission_path: the mission file, for an embedded bridge in a child process
+    (``cooplift bridge``: two cores, no shared interpreter lock); None: a thread."""
+
+    out_dir: Path
+    connect: list[str] | None = None
+    tracker: str | None = None
+    realtime: bool = False
+    ports: Ports = field(default_factory=Ports)
+    plots: bool = True
+    progress: Callable[[float, float], None] | None = None
+    on_cycle: Callable[[FlightRunner], None] | None = None
+    plan_overrides: dict[str, Any] = field(default_factory=dict)
+    sysids: list[int | None] | None = None
+    mission_path: Path | None = None  # given: the embedded bridge runs as a child process
+
+
+@dataclass
+class FlyOutcome:
+    result: FlyResult
+    metrics: dict[str, Any]
+    events: EventLog
+    recorder: Recorder
+    out_dir: Path
+    bridge: Any = None
+    runner: FlightRunner | None = None
+
+
+def make_plan(spec: MissionSpec, fv: FlyViews, **overrides: Any) -> FlyPlan:
+    kw: dict[str, Any] = dict(
+        mission=spec.name, n=spec.n, has_load=spec.load is not None, duration_s=spec.duration_s,
+        control_period_s=1.0 / spec.simulation.control_rate_hz, end_action=spec.end.action,
+        abort=AbortSettings(action=spec.abort.action),
+        feasibility_problem=fv.feasibility_problem, telemetry_rates_hz=telemetry_rates(spec))
+    kw.update(overrides)
+    return FlyPlan(**kw)
+
+
+def cycle_factory(fv: FlyViews, recorder: Recorder) -> Callable[[object, bool], ControlCycle]:
+    """Fresh controller per call; the recording cycle also runs the safety monitor."""
+
+    def make(trajectory: object, recording: bool) -> ControlCycle:
+        controller = make_controller(fv.controller_config, trajectory)
+        comp = LatencyCompensator(fv.response) if fv.response is not None else None
+        monitor = SafetyMonitor(fv.limits) if recording else None
+        return ControlCycle(controller, trajectory, fv.thrust_models,
+                            recorder if recording else None, monitor, comp)
+
+    return make
+
+
+class _Interrupts:
+    """First Ctrl-C: the operator abort (flag); second: KeyboardInterrupt (hard exit,
+    the abort is still sent once). Only installed from the main thread."""
+
+    def __init__(self, runner: FlightRunner) -> None:
+        self.runner = runner
+        self.count = 0
+        self.previous: Any = None
+
+    def __enter__(self) -> _Interrupts:
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, _sig: int, _frame: Any) -> None:
+        self.count += 1
+        self.runner.operator_abort = True
+        if self.count > 1:
+            raise KeyboardInterrupt
+
+    def __exit__(self, *_exc: object) -> None:
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+
+
+class BridgeProcess:
+    """``cooplift bridge MISSION`` as a child process; ``stop`` sends it SIGINT."""
+
+    def __init__(self, mission: Path, lockstep: bool, ports: Ports) -> None:
+        argv = [sys.executable, "-m", "gcs", "bridge", str(mission),
+                "--lockstep" if lockstep else "--realtime", "--exit-with-parent",
+                "--port-base", str(ports.vehicle_base), "--gcs-port-base", str(ports.gcs_base),
+                "--mocap-port", str(ports.mocap)]
+        self.proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     text=True)
+        self.argv = argv
+
+    def describe(self) -> str:
+        return " ".join(self.argv[2:])
+
+    def stop(self, timeout: float = 5.0) -> None:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout)
+        _out, err = self.proc.communicate()
+        if self.proc.returncode not in (0, -signal.SIGINT):
+            raise RuntimeError(f"bridge process exited {self.proc.returncode}: {err.strip()}")
+
+
+def _start_bridge(spec: MissionSpec, fv: FlyViews, options: FlyOptions, lockstep: bool) -> Any:
+    if options.mission_path is not None:
+        return BridgeProcess(options.mission_path, lockstep, options.ports)
+    from sim_bridge.bridge import LOCKSTEP, REALTIME, Bridge
+
+    bridge = Bridge(*bridge_setup(spec, fv, options.ports),
+                    clock_mode=LOCKSTEP if lockstep else REALTIME)
+    return bridge.start()
+
+
+def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
+    """Fly the mission; never raises for a link or vehicle problem (see the exit code)."""
+    out = options.out_dir
+    out.mkdir(parents=True, exist_ok=True)
+    wall = WallClock()
+    w0 = wall.now()
+    events = EventLog(out / "events.jsonl")
+    recorder = Recorder(spec.n, out / "timeseries.csv")
+    embedded = options.connect is None
+    lockstep = embedded and not options.realtime
+    rate = spec.simulation.control_rate_hz
+    pacer = LockstepPacer(1.0 / rate, wall=wall) if lockstep else WallPacer(rate)
+    if embedded:
+        urls, tracker = embedded_urls(spec, options.ports)
+        sysids = [spec.bridge.sysid_start + i for i in range(spec.n)]
+    else:
+        urls, tracker, sysids = list(options.connect), options.tracker, options.sysids
+    cfg = link_config(spec, fv, urls, tracker, out / "flight.tlog", sysids)
+    link = GroundLink(cfg, clock=pacer.clock, wall=wall)
+    plan = make_plan(spec, fv, **options.plan_overrides)
+    monitor = FlyMonitor(FlyMonitorSettings(
+        telemetry_timeout_s=spec.monitor.telemetry_timeout_s,
+        heartbeat_timeout_s=cfg.heartbeat_timeout_s,
+        gap_s=3.0 / rate,
+        min_tension_n=spec.safety.min_tension_n,
+        cable_lengths=(tuple(v.cable_length for v in spec.vehicles)
+                       if spec.load is not None else None)), events)
+    runner = FlightRunner(link, pacer, plan, fv.trajectory, cycle_factory(fv, recorder), monitor,
+                          events, progress=options.progress, on_cycle=options.on_cycle)
+    bridge = None
+    try:
+        try:
+            link.open()
+            if embedded:
+                bridge = _start_bridge(spec, fv, options, lockstep)
+                events.emit(0.0, "bridge", mode="lockstep" if lockstep else "realtime",
+                            process=options.mission_path is not None,
+                            endpoints=bridge.describe())
+        except (LinkError, OSError) as exc:
+            runner._finish(EXIT_LINK, f"link: {exc}")
+            result = runner.result
+        else:
+            with _Interrupts(runner):
+                result = runner.run()
+    finally:
+        link.close()
+        if bridge is not None:
+            try:
+                bridge.stop()
+            except RuntimeError as exc:
+                events.emit(runner.now(), "bridge_error", error=str(exc))
+        recorder.close()
+    wall_s = wall.now() - w0
+    metrics = compute_metrics(recorder, controller=spec.controller.kind, mission=spec.name,
+                              sim_seconds=result.tau, wall_seconds=wall_s)
+    metrics.update(completed=result.completed, abort_reason=result.abort_reason,
+                   setpoints_sent=result.setpoints_sent, telemetry_gaps=result.telemetry_gaps,
+                   exit_code=result.exit_code, phase=result.phase.value,
+                   takeoff_s=result.takeoff_s,
+                   pacing={"cycles": pacer.stats.cycles, "late": pacer.stats.late,
+                           "stalls": pacer.stats.stalls, "partial": pacer.stats.partial})
+    write_metrics(out / "metrics.json", metrics)
+    events.close()
+    if options.plots and recorder.rows:
+        from .plots import write_plots
+
+        write_plots(recorder, out, f"{spec.name} ({spec.controller.kind}, fly)")
+    return FlyOutcome(result, metrics, events, recorder, out, bridge, runner)
+
+
+__all__ = ["FlyOptions", "FlyOutcome", "Phase", "fly", "make_plan"]

@@ -1,0 +1,126 @@
+"""The monitors ``cooplift fly`` adds to the shared safety monitor (``monitor.py``).
+
+``monitor.SafetyMonitor`` (run inside ``ControlCycle``) already checks tilt,
+sustained thrust saturation, load error and the geofence on the measured state.
+Over the wire the ground station must also watch what it receives:
+
+- a vehicle lost: no HEARTBEAT for ``heartbeat_timeout_s`` (PX4 sends 1 Hz), or its
+  attitude/position telemetry older than ``telemetry_timeout_s``;
+- load data lost: the tracker's ODOMETRY older than ``telemetry_timeout_s``;
+- a cable going slack: the tension the controller's model needs, T_id (eq. 5 with
+  the flat outputs), below ``min_tension_n`` for ``slack_time_s``, or the measured
+  distance |x_l - x_Qi| shorter than ``slack_length_ratio`` l_i (the cable cannot
+  be taut);
+- a vehicle that leaves OFFBOARD by itself while flying (a failsafe).
+
+Telemetry gaps (a source silent longer than ``gap_s``) are counted for the
+metrics and reported as events, whether or not they end the flight.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gcs.link import GroundLink, Measurements
+
+from .events import EventLog
+
+
+@dataclass(frozen=True)
+class FlyMonitorSettings:
+    """telemetry_timeout_s, heartbeat_timeout_s, gap_s, slack_time_s: s.
+    min_tension_n: N. cable_lengths: m per vehicle (None without a load).
+    slack_length_ratio: fraction of l_i below which a cable is slack."""
+
+    telemetry_timeout_s: float = 0.5
+    heartbeat_timeout_s: float = 3.0
+    gap_s: float = 0.05
+    min_tension_n: float = 0.5
+    slack_time_s: float = 0.2
+    slack_length_ratio: float = 0.97
+    cable_lengths: tuple[float, ...] | None = None
+
+
+class FlyMonitor:
+    def __init__(self, settings: FlyMonitorSettings, events: EventLog) -> None:
+        self.s = settings
+        self.events = events
+        self.gaps = 0
+        self._gap_since: dict[str, float] = {}
+        self._slack_since: dict[int, float] = {}
+
+    # -- telemetry gaps ---------------------------------------------------------
+    def observe(self, t_run: float, m: Measurements) -> None:
+        """Count gaps: a source whose newest sample is older than ``gap_s``."""
+        for src, age in m.ages.items():
+            if age > self.s.gap_s and math.isfinite(age):
+                self._gap_since.setdefault(src, t_run - age)
+            elif src in self._gap_since and age <= self.s.gap_s:
+                start = self._gap_since.pop(src)
+                self.gaps += 1
+                self.events.emit(t_run, "telemetry_gap", source=src,
+                                 duration_s=round(t_run - age - start, 4))
+
+    def finish(self, t_run: float) -> None:
+        for src, start in self._gap_since.items():
+            self.gaps += 1
+            self.events.emit(t_run, "telemetry_gap", source=src,
+                             duration_s=round(t_run - start, 4), open=True)
+        self._gap_since.clear()
+
+    # -- link ---------------------------------------------------------------------
+    def check_link(self, now: float, m: Measurements, link: GroundLink) -> str | None:
+        """The first vehicle or tracker that stopped talking, in one line (None: fine)."""
+        for v in link.vehicles:
+            age = v.heartbeat_age(now)
+            if age > self.s.heartbeat_timeout_s:
+                return (f"{v.name}: heartbeat lost (last one {_age(age)} ago, limit "
+                        f"{self.s.heartbeat_timeout_s:g} s)")
+            for part in ("attitude", "position"):
+                a = m.ages.get(f"{v.name}.{part}", math.inf)
+                if a > self.s.telemetry_timeout_s:
+                    return (f"{v.name}: telemetry lost ({part} {_age(a)} old, limit "
+                            f"{self.s.telemetry_timeout_s:g} s)")
+        a = m.ages.get("load")
+        if a is not None and a > self.s.telemetry_timeout_s:
+            return (f"load tracker: data lost ({_age(a)} old, limit "
+                    f"{self.s.telemetry_timeout_s:g} s)")
+        return None
+
+    def check_offboard(self, link: GroundLink, since: float) -> str | None:
+        """A vehicle whose heartbeat, newer than ``since``, shows it out of OFFBOARD."""
+        for v in link.vehicles:
+            hb = v.heartbeat
+            if hb is not None and hb.t > since and hb.mode != "OFFBOARD":
+                return f"{v.name}: left OFFBOARD (now {hb.mode}, armed {hb.armed})"
+        return None
+
+    # -- cables -------------------------------------------------------------------
+    def check_cables(self, t: float, m: Measurements, desired_tensions: np.ndarray | None
+                     ) -> str | None:
+        lengths = self.s.cable_lengths
+        if lengths is None or m.x_l is None:
+            return None
+        dist = np.linalg.norm(m.x_l[None, :] - m.x_Q, axis=1)
+        for i, (d, ell) in enumerate(zip(dist, lengths, strict=True)):
+            if d < self.s.slack_length_ratio * ell:
+                return (f"cable {i}: slack (vehicle-load distance {d:.3f} m, cable "
+                        f"{ell:g} m) at t = {t:.3f} s")
+        if desired_tensions is None:
+            return None
+        for i, T in enumerate(np.asarray(desired_tensions, dtype=float)):
+            if T < self.s.min_tension_n:
+                start = self._slack_since.setdefault(i, t)
+                if t - start >= self.s.slack_time_s:
+                    return (f"cable {i}: estimated tension {T:.3f} N below "
+                            f"{self.s.min_tension_n:g} N for {t - start:.2f} s at t = {t:.3f} s")
+            else:
+                self._slack_since.pop(i, None)
+        return None
+
+
+def _age(a: float) -> str:
+    return "never heard" if math.isinf(a) else f"{a:.2f} s"

@@ -1,0 +1,162 @@
+"""What ``cooplift fly`` and ``cooplift bridge`` build from a mission (called by the CLI).
+
+- ``fly_views``: the controller's view (config, trajectory, thrust models, limits,
+  latency model) and the simulator's view (for the embedded bridge).
+- ``bridge_setup``: the embedded bridge's configuration, on PX4 SITL's ports and
+  ids by default (instance i: sysid ``sysid_start + i``, binds 14580 + i, sends to
+  14540 + i; the load tracker, sysid 100, sends to vehicle 0's port 14540).
+- ``link_config``: the ground link for the bridge's ports or ``--connect`` URLs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gcs.link import LinkConfig, LoadTrackerEndpoint, ThrustModel, VehicleEndpoint
+from gcs.mission import MissionSpec, views
+from gcs.mission.preflight import preflight
+from gcs.runner.latency import ResponseModel
+from gcs.runner.monitor import SafetyLimits
+from sim_bridge.autopilot.config import AutopilotConfig
+from sim_bridge.autopilot.modes import Mode
+from sim_bridge.physics import PhysicsParams, ground_state
+from sim_bridge.runtime.config import BridgeConfig, LockstepConfig, MocapConfig
+
+IDEAL_THRUST_KIND = "cooperative-ideal-thrust"  # needs thrust vectors: sim only
+
+
+@dataclass(frozen=True)
+class Ports:
+    """UDP ports of the embedded bridge (PX4 SITL's by default)."""
+
+    vehicle_base: int = 14580  # the bridge binds vehicle_base + i
+    gcs_base: int = 14540  # and sends to gcs_base + i, where the link listens
+    mocap: int = 14600  # the tracker binds this and sends to gcs_base
+    host: str = "127.0.0.1"
+
+
+@dataclass(frozen=True)
+class FlyViews:
+    """Both views of a mission for ``fly``; ``feasibility_problem`` None when feasible."""
+
+    controller_config: Any
+    trajectory: Any
+    thrust_models: list[ThrustModel]
+    limits: SafetyLimits
+    response: ResponseModel | None
+    physics: PhysicsParams
+    rate_loops: list[Any]
+    initial_state: Any
+    feasibility_problem: str | None
+
+
+def fly_views(spec: MissionSpec) -> FlyViews:
+    """ValueError (one line) for a mission ``fly`` cannot run."""
+    if spec.controller.kind == IDEAL_THRUST_KIND:
+        raise ValueError(f"controller.kind: {IDEAL_THRUST_KIND!r} applies thrust vectors "
+                         "directly; only 'cooplift sim' can run it")
+    report = preflight(spec)
+    physics = views.physics_params(spec)
+    if spec.initial.ground_start:
+        start = views.initial_state(spec, physics)
+        x = np.array(start.x_quads, dtype=float)
+        x[:, 2] = 0.0  # on the ground below the airborne start
+        yaw = np.array([v.yaw for v in spec.vehicles])
+        state = ground_state(physics, x, yaw)
+    else:
+        state = views.initial_state(spec, physics)
+    return FlyViews(
+        controller_config=views.controller_config(spec), trajectory=views.trajectory(spec),
+        thrust_models=views.thrust_models(spec), limits=views.safety_limits(spec),
+        response=views.response_model(spec), physics=physics,
+        rate_loops=views.rate_loop_params(spec), initial_state=state,
+        feasibility_problem=None if report.feasible else report.first_violation)
+
+
+# PX4 onboard-link streams fly does not read (-1 stops them on that link only); the
+# controller's inputs (ATTITUDE_QUATERNION, LOCAL_POSITION_NED) are raised instead.
+UNUSED_STREAMS = ("ATTITUDE", "HIGHRES_IMU", "GLOBAL_POSITION_INT", "ODOMETRY")
+
+
+def telemetry_rates(spec: MissionSpec) -> dict[str, float]:
+    """The controller's inputs at the control rate (at least PX4's 100 Hz attitude)."""
+    rate = max(100.0, spec.simulation.control_rate_hz)
+    rates = {"ATTITUDE_QUATERNION": rate, "LOCAL_POSITION_NED": rate}
+    rates.update(dict.fromkeys(UNUSED_STREAMS, -1.0))
+    return rates
+
+
+def read_signing_key(path: str | Path | None) -> bytes | None:
+    """A 32-byte MAVLink 2 key: the file holds 32 raw bytes or 64 hex digits."""
+    if path is None:
+        return None
+    data = Path(path).read_bytes()
+    text = data.strip()
+    if len(text) == 64:
+        try:
+            return bytes.fromhex(text.decode("ascii"))
+        except (UnicodeDecodeError, ValueError):
+            pass
+    if len(data) != 32:
+        raise ValueError(f"bridge.signing_key_file: {path} must hold 32 bytes or 64 hex digits")
+    return data
+
+
+def bridge_setup(spec: MissionSpec, fv: FlyViews, ports: Ports = Ports()) -> tuple:
+    """(BridgeConfig, PhysicsParams, rate loops, initial state) for ``sim_bridge``."""
+    b = spec.bridge
+    key = read_signing_key(b.signing_key_file)
+    ground = spec.initial.ground_start
+    aps = tuple(
+        AutopilotConfig(sysid=b.sysid_start + i, instance=i, host=ports.host,
+                        offboard_port=ports.vehicle_base + i,
+                        offboard_remote_port=ports.gcs_base + i, signing_key=key,
+                        initial_armed=not ground, ground_start=ground,
+                        initial_mode=Mode.AUTO_LOITER)
+        for i in range(spec.n))
+    mocap = None
+    if spec.load is not None:
+        mocap = MocapConfig(rate_hz=b.mocap_rate_hz, noise_std_m=b.mocap_noise_m,
+                            latency_s=b.mocap_latency_s, port=ports.mocap,
+                            remote_port=ports.gcs_base, host=ports.host)
+    step = 1.0 / spec.simulation.control_rate_hz
+    config = BridgeConfig(autopilots=aps, mocap=mocap, lockstep=LockstepConfig(step_s=step),
+                          seed=spec.simulation.seed)
+    return config, fv.physics, fv.rate_loops, fv.initial_state
+
+
+def embedded_urls(spec: MissionSpec, ports: Ports = Ports()) -> tuple[list[str], str | None]:
+    """Where the link listens for the embedded bridge: vehicle URLs and the tracker's."""
+    urls = [f"udpin://{ports.host}:{ports.gcs_base + i}" for i in range(spec.n)]
+    return urls, (urls[0] if spec.load is not None else None)
+
+
+def link_config(spec: MissionSpec, fv: FlyViews, vehicle_urls: list[str],
+                tracker_url: str | None, tlog_path: Path | None,
+                sysids: list[int | None] | None = None) -> LinkConfig:
+    """The ground link. URLs given twice need sysids: ``sysid_start + i`` is assumed."""
+    if len(vehicle_urls) != spec.n:
+        raise ValueError(f"--connect: the mission has {spec.n} vehicles, got "
+                         f"{len(vehicle_urls)} connection strings")
+    if sysids is None:
+        shared = {u for u in vehicle_urls if vehicle_urls.count(u) > 1}
+        sysids = [spec.bridge.sysid_start + i if u in shared else None
+                  for i, u in enumerate(vehicle_urls)]
+    vehicles = tuple(
+        VehicleEndpoint(url, sysid=sysids[i], name=spec.vehicles[i].name or f"vehicle {i}",
+                        thrust_model=fv.thrust_models[i])
+        for i, url in enumerate(vehicle_urls))
+    tracker = None
+    if spec.load is not None:
+        tracker = LoadTrackerEndpoint(tracker_url or vehicle_urls[0])
+    c = spec.connections
+    return LinkConfig(
+        vehicles=vehicles, load_tracker=tracker, own_sysid=c.own_sysid, own_compid=c.own_compid,
+        telemetry_timeout_s=spec.monitor.telemetry_timeout_s,
+        telemetry_rates_hz={},  # asked by the lifecycle's PREFLIGHT (telemetry_rates)
+        signing_key=read_signing_key(spec.bridge.signing_key_file), tlog_path=tlog_path)
+

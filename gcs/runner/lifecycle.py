@@ -1,0 +1,480 @@
+"""The mission lifecycle of ``cooplift fly``: an explicit state machine, one cycle at a time.
+
+    CONNECT -> PREFLIGHT -> STREAM -> OFFBOARD -> ARM -> [TAKEOFF] -> FLY -> END
+            -> [DISARM] -> DONE;     any active phase -> ABORT -> DONE
+
+Every cycle: poll the link, take a snapshot, run the monitors, let the current
+phase act (commands are sent before the cycle's setpoints, so the setpoints of
+the cycle that engages OFFBOARD are the first ones flown), send setpoints, and
+let the pacer end the cycle (lockstep step or wall-clock period). Commands are
+asynchronous: the loop never blocks on a vehicle, and setpoints keep streaming
+while an ACK is awaited (PX4 needs the stream before and during OFFBOARD).
+
+Mission time tau starts at the engaging cycle (the one whose setpoints take
+effect: the OFFBOARD switch when every vehicle is armed, else the ARM). From
+then on the control cycle is the one ``cooplift sim`` runs, fed from the wire.
+Every transition is an event with its time and reason (``events.jsonl``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+from gcs.link import GroundLink, Measurements, PendingCommand
+from gcs.link.mav import MAVLinkMessage, mavlink
+
+from .abort import AbortSequence, AbortSettings
+from .cycle import ControlCycle, Measurement
+from .events import EventLog
+from .fly_monitors import FlyMonitor
+from .pacing import Pacer, tap_vehicle_frames
+from .takeoff import AnchoredTrajectory, TakeoffParams
+
+EXIT_COMPLETED, EXIT_ABORTED, EXIT_INVALID, EXIT_LINK = 0, 1, 2, 3
+BAD_STATES = (mavlink.MAV_STATE_CRITICAL, mavlink.MAV_STATE_EMERGENCY,
+              mavlink.MAV_STATE_FLIGHT_TERMINATION)
+
+
+class Phase(StrEnum):
+    CONNECT = "CONNECT"
+    PREFLIGHT = "PREFLIGHT"
+    STREAM = "STREAM"
+    OFFBOARD = "OFFBOARD"
+    ARM = "ARM"
+    TAKEOFF = "TAKEOFF"
+    FLY = "FLY"
+    END = "END"
+    DISARM = "DISARM"
+    ABORT = "ABORT"
+    DONE = "DONE"
+
+
+STREAMING = (Phase.STREAM, Phase.OFFBOARD, Phase.ARM, Phase.TAKEOFF, Phase.FLY, Phase.END)
+MONITORED = STREAMING + (Phase.DISARM,)
+
+
+@dataclass(frozen=True)
+class FlyPlan:
+    """What the lifecycle needs from the mission (times in s).
+
+    feasibility_problem: the preflight's first violation (None: feasible).
+    stream_s: setpoints streamed before OFFBOARD. preflight_timeout_s: to get fresh
+    telemetry and health. min_battery: fraction (0..1) below which preflight fails.
+    telemetry_rates_hz: message -> Hz asked of every vehicle (SET_MESSAGE_INTERVAL).
+    land_timeout_s: END land -> everyone disarmed. disarm_after_s: landed this long
+    and still armed -> DISARM sent. max_wall_s: wall-time guard of the whole run.
+    """
+
+    mission: str
+    n: int
+    has_load: bool
+    duration_s: float
+    control_period_s: float
+    end_action: str = "hold"
+    abort: AbortSettings = field(default_factory=AbortSettings)
+    feasibility_problem: str | None = None
+    connect_timeout_s: float = 10.0
+    preflight_timeout_s: float = 5.0
+    stream_s: float = 0.5
+    min_battery: float = 0.2
+    land_timeout_s: float = 60.0
+    disarm_after_s: float = 3.0
+    takeoff: TakeoffParams = field(default_factory=TakeoffParams)
+    telemetry_rates_hz: dict[str, float] = field(default_factory=dict)
+    max_wall_s: float | None = None
+
+
+@dataclass
+class FlyResult:
+    exit_code: int
+    completed: bool
+    abort_reason: str | None
+    phase: Phase  # the last phase before DONE
+    tau: float  # s of mission time flown (take-off included)
+    takeoff_s: float
+    cycles: int = 0
+    setpoints_sent: int = 0
+    telemetry_gaps: int = 0
+    link_problems: list[str] = field(default_factory=list)
+
+
+CycleFactory = Callable[[object, bool], ControlCycle]  # (trajectory, recording) -> cycle
+
+
+class FlightRunner:
+    """Runs one mission over ``link``; ``run() -> FlyResult``.
+
+    make_cycle(trajectory, recording): a fresh ``ControlCycle`` (own controller); with
+    recording, it writes the recorder and runs the safety monitor. on_cycle(runner):
+    called after every cycle (tests inject faults there).
+    """
+
+    def __init__(self, link: GroundLink, pacer: Pacer, plan: FlyPlan, trajectory: object,
+                 make_cycle: CycleFactory, monitor: FlyMonitor, events: EventLog,
+                 progress: Callable[[float, float], None] | None = None,
+                 on_cycle: Callable[[FlightRunner], None] | None = None) -> None:
+        self.link, self.pacer, self.plan = link, pacer, plan
+        self.clock = pacer.clock
+        self.trajectory = trajectory
+        self.make_cycle = make_cycle
+        self.monitor, self.events = monitor, events
+        self.progress, self.on_cycle = progress, on_cycle
+        self.wall = getattr(pacer, "wall", None) or self.clock
+        self.phase = Phase.CONNECT
+        self.t0 = self.clock.now()
+        self.w0 = self.wall.now()
+        self.operator_abort = False
+        self.tau = 0.0
+        self.t_engage: float | None = None
+        self.takeoff_s = 0.0
+        self.battery: dict[int, float] = {}
+        self.result: FlyResult | None = None
+        self._hold: ControlCycle | None = None
+        self._fly: ControlCycle | None = None
+        self._pending: list[tuple[int, PendingCommand]] = []
+        self._entered = self.t0
+        self._abort: AbortSequence | None = None
+        self._abort_reason: str | None = None
+        self._last_phase = Phase.CONNECT
+        self._offboard_since: float | None = None
+        self._landed_since: dict[int, float] = {}
+        self._arm_todo: list[int] | None = None
+        self._rates: list[tuple[int, list[PendingCommand]]] | None = None
+        self.setpoints_sent = 0
+        self.cycles = 0
+
+    # -- bookkeeping ------------------------------------------------------------------
+    def now(self) -> float:
+        return self.clock.now() - self.t0
+
+    def _enter(self, phase: Phase, reason: str, **fields: object) -> None:
+        self.events.emit(self.now(), "phase", phase=phase.value, previous=self.phase.value,
+                         reason=reason, **fields)
+        if phase is not Phase.DONE:
+            self._last_phase = phase
+        self.phase = phase
+        self._entered = self.clock.now()
+
+    def _stopping(self) -> bool:
+        return self.phase in (Phase.ABORT, Phase.DONE)
+
+    def _in_phase_s(self) -> float:
+        return self.clock.now() - self._entered
+
+    def _finish(self, code: int, reason: str | None) -> None:
+        self.monitor.finish(self.now())
+        self.result = FlyResult(code, code == EXIT_COMPLETED, reason, self._last_phase, self.tau,
+                                self.takeoff_s, self.cycles, self.setpoints_sent,
+                                self.monitor.gaps)
+        self._enter(Phase.DONE, reason or "mission completed", exit_code=code)
+
+    def _tap(self, i: int, msg: MAVLinkMessage, _t: float) -> bool:
+        if msg.get_type() == "SYS_STATUS" and msg.battery_remaining >= 0:
+            self.battery[i] = msg.battery_remaining / 100.0
+        return False
+
+    # -- the loop -------------------------------------------------------------------
+    def run(self) -> FlyResult:
+        self.link.open()
+        tap_vehicle_frames(self.link, self._tap)
+        self.pacer.attach(self.link)
+        self.events.emit(self.now(), "phase", phase=Phase.CONNECT.value, previous=None,
+                         reason="start", mission=self.plan.mission)
+        report = self._discover()
+        self.events.emit(self.now(), "discovery", ok=report.ok, report=str(report))
+        if not report.ok:
+            self._finish(EXIT_LINK, "link: " + "; ".join(report.problems))
+            self.result.link_problems = list(report.problems)
+            return self.result
+        self._enter(Phase.PREFLIGHT, "every vehicle found")
+        try:
+            while self.result is None:
+                self._cycle()
+        except KeyboardInterrupt:  # a second Ctrl-C: still tell every vehicle, wait for none
+            seq = AbortSequence(self.link, self.plan.abort, self.events, self.wall, self.t0)
+            seq.fire_only(self.clock.now())
+            self._finish(EXIT_ABORTED, self._abort_reason or "operator abort (hard exit)")
+        return self.result
+
+    def _discover(self):  # -> gcs.link.DiscoveryReport
+        """Wait for every vehicle, then for the tracker, then ``link.connect`` (version
+        request). Once the vehicles are heard the pacer runs, because a lockstep bridge
+        moves (and its tracker speaks) only when stepped."""
+        link = self.link
+        end = self.wall.now() + self.plan.connect_timeout_s
+        while self.wall.now() < end:
+            link.poll()
+            if not all(v.found for v in link.vehicles):
+                link.wait_readable(0.01)
+            elif link.load is not None and not link.load.found:
+                self.pacer.end_cycle(link, set())
+            else:
+                break
+        return link.connect(max(end - self.wall.now(), 0.0))
+
+    def _cycle(self) -> None:
+        link = self.link
+        now = self.clock.now()
+        m = link.snapshot(now)
+        self.monitor.observe(self.now(), m)
+        if self.phase in MONITORED or self.phase is Phase.PREFLIGHT:
+            reason = self._watch(m, now)
+            if reason is not None:
+                self._start_abort(reason)
+        ticked: set[int] = set()
+        handler = getattr(self, f"_phase_{self.phase.value.lower()}")
+        handler(m, now, ticked)
+        self.cycles += 1
+        if self.result is None:
+            self.pacer.end_cycle(link, ticked)
+        if self.on_cycle is not None:
+            self.on_cycle(self)
+
+    def _watch(self, m: Measurements, now: float) -> str | None:
+        if self.operator_abort:
+            return "operator abort (Ctrl-C)"
+        if self.plan.max_wall_s is not None and self.wall.now() - self.w0 > self.plan.max_wall_s:
+            return f"wall-time guard: the run took more than {self.plan.max_wall_s:g} s"
+        if self.phase is Phase.PREFLIGHT:
+            return None  # missing data fails preflight below, without an abort
+        reason = self.monitor.check_link(now, m, self.link)
+        if reason is None and self._offboard_since is not None:
+            reason = self.monitor.check_offboard(self.link, self._offboard_since)
+        return reason
+
+    # -- setpoints --------------------------------------------------------------------
+    def _measurement(self, m: Measurements, tau: float) -> Measurement:
+        return Measurement(t=tau, x_quads=m.x_Q, v_quads=m.v_Q, quat=m.quat, omega=m.omega,
+                           x_l=m.x_l, v_l=m.v_l)
+
+    def _stream(self, m: Measurements, cycle: ControlCycle, tau: float, ticked: set[int],
+                check: bool) -> None:
+        try:
+            res = cycle.step(self._measurement(m, tau))
+        except (ValueError, ArithmeticError) as exc:
+            self._start_abort(f"controller failed at tau = {tau:.3f} s: {exc}")
+            return
+        reason = res.abort if check else None
+        if check and reason is None:
+            reason = self.monitor.check_cables(tau, m, res.output.desired_tensions
+                                               if self.plan.has_load else None)
+        if reason is not None:
+            self._start_abort(reason)
+            return
+        sp = res.setpoints
+        for i in range(self.plan.n):
+            if self.link.send_rates_thrust(i, sp.body_rates[i], float(sp.thrust_normalized[i])):
+                ticked.add(i)
+                self.setpoints_sent += 1
+
+    def _stream_hold(self, m: Measurements, ticked: set[int]) -> None:
+        if self._hold is None:
+            self._hold = self.make_cycle(self.trajectory, False)
+        self._stream(m, self._hold, 0.0, ticked, check=False)
+
+    def _engage(self, now: float, m: Measurements, ticked: set[int]) -> None:
+        """This cycle's setpoints are the first flown: tau = 0, a fresh recording cycle."""
+        self.t_engage = now
+        self.tau = 0.0
+        self._fly = self.make_cycle(self.trajectory, True)
+        self.events.emit(self.now(), "engaged", tau=0.0)
+        self._stream(m, self._fly, 0.0, ticked, check=True)
+
+    def _stream_fly(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        self.tau = now - self.t_engage
+        self._stream(m, self._fly, self.tau, ticked, check=True)
+        if self.progress is not None:
+            self.progress(self.tau, self.takeoff_s + self.plan.duration_s)
+
+    def _submit_all(self, fn: Callable[[int], Any], who: list[int]) -> None:
+        self._pending = [(i, fn(i)) for i in who]
+
+    def _request_rates(self, i: int) -> list[PendingCommand]:
+        return [self.link.set_message_interval(i, name, hz)
+                for name, hz in self.plan.telemetry_rates_hz.items()]
+
+    def _pending_outcome(self) -> tuple[bool, str | None]:
+        """(all done, first refusal as one line)."""
+        if not all(p.done for _, p in self._pending):
+            return False, None
+        for _, p in self._pending:
+            if not p.result.accepted:
+                return True, str(p.result)
+        return True, None
+
+    # -- phases ---------------------------------------------------------------------
+    def _phase_preflight(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        plan = self.plan
+        if plan.feasibility_problem is not None:
+            self._finish(EXIT_ABORTED, f"preflight: infeasible: {plan.feasibility_problem}")
+            return
+        vehicles = self.link.vehicles
+        ready = m.ok and all(v.heartbeat is not None for v in vehicles)
+        waited = self._in_phase_s()
+        if not ready:
+            if waited >= plan.preflight_timeout_s:
+                self._finish(EXIT_ABORTED, "preflight: no fresh telemetry from "
+                             + ", ".join(m.stale or ["every vehicle"]))
+            return
+        if self._rates is None:
+            # asked here, not in connect(): in lockstep the clock moves only while stepping
+            self._submit_all(self._request_rates, list(range(plan.n)))
+            self._rates = self._pending
+        rates_done = all(p.done for _, ps in self._rates for p in ps)
+        if (len(self.battery) < plan.n or not rates_done) and waited < plan.preflight_timeout_s:
+            return  # give SYS_STATUS a chance; without it the battery is not checked
+        for _, ps in self._rates:
+            for p in ps:
+                if p.done and not p.result.accepted:
+                    self.events.emit(self.now(), "warning", what=str(p.result))
+        for v in vehicles:
+            if v.heartbeat.system_status in BAD_STATES:
+                self._finish(EXIT_ABORTED, f"preflight: {v.name} reports system status "
+                             f"{v.heartbeat.system_status} (critical)")
+                return
+            b = self.battery.get(v.index)
+            if b is not None and b < plan.min_battery:
+                self._finish(EXIT_ABORTED, f"preflight: {v.name} battery at {b:.0%}, "
+                             f"below {plan.min_battery:.0%}")
+                return
+        grounded = [v.index for v in vehicles if not v.armed]
+        if grounded:
+            if plan.has_load:
+                self._finish(EXIT_ABORTED, "preflight: vehicles "
+                             f"{grounded} are disarmed; a load mission starts airborne")
+                return
+            if plan.n != 1:
+                self._finish(EXIT_ABORTED, "preflight: a take-off from the ground is "
+                             "supported for one vehicle only")
+                return
+            self.trajectory = AnchoredTrajectory(self.trajectory, m.x_Q[0], plan.takeoff)
+            self.takeoff_s = self.trajectory.takeoff_s
+            self.events.emit(self.now(), "anchored", standing=m.x_Q[0],
+                             takeoff_s=self.takeoff_s)
+        self._enter(Phase.STREAM, "preflight passed", battery=self.battery,
+                    on_ground=grounded)
+        self._phase_stream(m, now, ticked)
+
+    def _phase_stream(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        if self._in_phase_s() < self.plan.stream_s:
+            self._stream_hold(m, ticked)
+            return
+        self._enter(Phase.OFFBOARD, f"setpoints streamed for {self.plan.stream_s:g} s")
+        self._submit_all(lambda i: self.link.set_mode_async(i, "OFFBOARD"),
+                         list(range(self.plan.n)))
+        if all(v.armed for v in self.link.vehicles):
+            self._engage(now, m, ticked)
+        else:
+            self._stream_hold(m, ticked)
+
+    def _phase_offboard(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        self._keep_streaming(m, now, ticked)
+        if self._stopping():
+            return
+        done, refusal = self._pending_outcome()
+        if refusal is not None:
+            self._start_abort(f"OFFBOARD refused: {refusal}")
+        elif done:
+            self._offboard_since = now
+            self._enter(Phase.ARM, "every vehicle accepted OFFBOARD")
+            disarmed = [v.index for v in self.link.vehicles if not v.armed]
+            self._pending = []
+            self._arm_todo = disarmed if disarmed and self.t_engage is None else None
+
+    def _keep_streaming(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        if self.t_engage is None:
+            self._stream_hold(m, ticked)
+        else:
+            self._stream_fly(m, now, ticked)
+
+    def _phase_arm(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        if self._arm_todo:
+            self._submit_all(lambda i: self.link.arm_async(i), self._arm_todo)
+            self.events.emit(self.now(), "arming", vehicles=self._arm_todo)
+            self._arm_todo = None
+            self._engage(now, m, ticked)  # the ARM went out before this cycle's setpoints
+            return
+        self._keep_streaming(m, now, ticked)
+        if self._stopping():
+            return
+        done, refusal = self._pending_outcome()
+        if refusal is not None:
+            self._start_abort(f"ARM refused: {refusal}")
+        elif done:
+            nxt = Phase.TAKEOFF if self.takeoff_s > 0 else Phase.FLY
+            self._enter(nxt, "every vehicle armed" if self._pending else "all armed already")
+            self._pending = []
+
+    def _phase_takeoff(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        self._stream_fly(m, now, ticked)
+        if not self._stopping() and self.tau >= self.takeoff_s:
+            self._enter(Phase.FLY, "take-off segment done", tau=self.tau)
+
+    def _phase_fly(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        # as ``sim``: cycles at tau = 0, dt, ..., duration - dt (takeoff first, if any)
+        end = self.takeoff_s + self.plan.duration_s - 0.5 * self.plan.control_period_s
+        if now - self.t_engage >= end:
+            self._begin_end(m, now, ticked)
+            return
+        self._stream_fly(m, now, ticked)
+
+    def _begin_end(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        mode = "AUTO.LOITER" if self.plan.end_action == "hold" else "AUTO.LAND"
+        self._enter(Phase.END, f"reference done at tau = {self.tau:.3f} s", action=mode)
+        self._fly.recorder = None  # the run's record ends with the reference
+        self._offboard_since = None
+        self._submit_all(lambda i: self.link.set_mode_async(i, mode), list(range(self.plan.n)))
+        self._stream(m, self._fly, now - self.t_engage, ticked, check=False)
+
+    def _phase_end(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        done, refusal = self._pending_outcome()
+        if refusal is not None:
+            self._start_abort(f"end: {refusal}")
+            return
+        if not done:
+            self._stream(m, self._fly, now - self.t_engage, ticked, check=False)
+            return
+        if self.plan.end_action == "hold":
+            self._finish(EXIT_COMPLETED, None)
+        else:
+            self._enter(Phase.DISARM, "every vehicle landing")
+
+    def _phase_disarm(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        vehicles = self.link.vehicles
+        if all(v.armed is False for v in vehicles):
+            self._finish(EXIT_COMPLETED, None)
+            return
+        if self._in_phase_s() > self.plan.land_timeout_s:
+            self._start_abort(f"landing not confirmed within {self.plan.land_timeout_s:g} s")
+            return
+        for v in vehicles:
+            landed = v.telemetry.landed_state == mavlink.MAV_LANDED_STATE_ON_GROUND
+            if not (landed and v.armed):
+                self._landed_since.pop(v.index, None)
+                continue
+            since = self._landed_since.setdefault(v.index, now)
+            if now - since >= self.plan.disarm_after_s and not v.commands.busy:
+                self.link.disarm_async(v.index)
+                self.events.emit(self.now(), "disarm_sent", vehicle=v.index)
+                self._landed_since[v.index] = now
+
+    # -- abort ----------------------------------------------------------------------
+    def _start_abort(self, reason: str) -> None:
+        if self.phase in (Phase.ABORT, Phase.DONE):
+            return
+        self._abort_reason = reason
+        self._offboard_since = None
+        self._enter(Phase.ABORT, reason, action=self.plan.abort.action)
+        self._abort = AbortSequence(self.link, self.plan.abort, self.events, self.wall, self.t0)
+        self._abort.start(self.clock.now())
+
+    def _phase_abort(self, m: Measurements, now: float, ticked: set[int]) -> None:
+        if self._abort.step(now):
+            self._finish(EXIT_ABORTED, self._abort_reason)
+
+
+__all__ = ["EXIT_ABORTED", "EXIT_COMPLETED", "EXIT_INVALID", "EXIT_LINK", "FlightRunner",
+           "FlyPlan", "FlyResult", "Phase"]

@@ -1,0 +1,185 @@
+"""How the flight loop's cycles are paced: the bridge's lockstep, or the wall clock.
+
+Both pacers own the clock the run's logic reads (``pacer.clock.now()``) and end
+each cycle with ``end_cycle(link, ticked)``; the lifecycle does not know which
+one it runs on (issue: "on the clock the bridge provides in lockstep, or on the
+wall clock against real vehicles, with no other difference").
+
+Lockstep (``docs/bridge.md``): the bridge advances one step once every vehicle was
+ticked, by a SET_ATTITUDE_TARGET or a COMMAND_LONG ``MAV_CMD_USER_2`` (31011) with
+param1 = 2, and answers each tick source with a step marker: COMMAND_ACK 31011,
+progress 100, result_param2 = simulated ms, last in that vehicle's datagram of the
+step (the tracker's is sent first). So a cycle ends once every vehicle's marker
+is in: then all of the step's telemetry is. A vehicle whose link died must not
+hold the others: once one marker arrived the rest get ``partial_grace_s``; and a
+bridge that stops stepping must not hang the ground station: after
+``stall_timeout_s`` of wall time the clock advances by the wall time waited, so
+the monitors (heartbeat and telemetry timeouts) keep running.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from gcs.link import GroundLink
+from gcs.link.clock import Clock, WallClock
+from gcs.link.mav import MAVLinkMessage, mavlink
+
+LOCKSTEP_COMMAND = 31011  # MAV_CMD_USER_2, the bridge's lockstep command
+LOCKSTEP_STEP = 2
+STEP_MARKER_PROGRESS = 100
+
+Tap = Callable[[int, MAVLinkMessage, float], bool]
+
+
+def tap_vehicle_frames(link: GroundLink, tap: Tap) -> None:
+    """Call ``tap(vehicle index, msg, t)`` for every frame routed to a vehicle, before the
+    link handles it; a True return swallows the frame (the link never sees it).
+
+    The link offers no per-message hook; this wraps each ``VehicleLink.handle``.
+    """
+    for v in link.vehicles:
+        inner = v.handle
+
+        def handle(msg: MAVLinkMessage, t: float, inner=inner, i=v.index) -> None:
+            if not tap(i, msg, t):
+                inner(msg, t)
+
+        v.handle = handle  # type: ignore[method-assign]
+
+
+class Pacer(Protocol):
+    clock: Clock
+
+    def attach(self, link: GroundLink) -> None: ...
+
+    def end_cycle(self, link: GroundLink, ticked: set[int]) -> None: ...
+
+
+@dataclass
+class PacingStats:
+    """cycles: ended cycles. late: cycles whose work ran past the next cycle's due time
+    (wall pacer). stalls: lockstep waits that timed out; partial: lockstep steps ended
+without every vehicle's marker. send_wall: wall
+    time of each cycle's end (the moment its setpoints were out), for jitter figures."""
+
+    cycles: int = 0
+    late: int = 0
+    stalls: int = 0
+    partial: int = 0
+    send_wall: list[float] = field(default_factory=list)
+    keep_send_times: bool = False
+
+
+class SimClock:
+    """The bridge's simulated time as the lockstep pacer last saw it (s)."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def now(self) -> float:
+        return self.t
+
+
+class LockstepPacer:
+    """Steps the bridge once per cycle; the run's clock is the bridge's simulated time.
+
+    step_s: the bridge's lockstep step (the control period). stall_timeout_s: wall
+    time to wait for a step marker before advancing the clock without one.
+    partial_grace_s: wall time the other vehicles' markers get once one arrived.
+    """
+
+    def __init__(self, step_s: float, stall_timeout_s: float = 0.25,
+                 partial_grace_s: float = 0.05, wall: Clock | None = None) -> None:
+        if not step_s > 0 or not stall_timeout_s > 0 or not partial_grace_s > 0:
+            raise ValueError("lockstep: step_s, stall_timeout_s and partial_grace_s must be > 0")
+        self.step_s = step_s
+        self.stall_timeout_s = stall_timeout_s
+        self.partial_grace_s = partial_grace_s
+        self.clock = SimClock()
+        self.wall = wall if wall is not None else WallClock()
+        self.stats = PacingStats()
+        self._markers: dict[int, int] = {}  # vehicle -> newest marker (ms)
+        self._last_marker_ms = -1
+
+    def attach(self, link: GroundLink) -> None:
+        tap_vehicle_frames(link, self._tap)
+
+    def _tap(self, i: int, msg: MAVLinkMessage, _t: float) -> bool:
+        if msg.get_type() != "COMMAND_ACK" or msg.command != LOCKSTEP_COMMAND:
+            return False
+        if msg.progress == STEP_MARKER_PROGRESS:
+            self._markers[i] = max(self._markers.get(i, -1), int(msg.result_param2))
+        return True  # lockstep ACKs are not answers to the link's commands
+
+    def tick(self, link: GroundLink, i: int) -> None:
+        """Tick vehicle i without a setpoint (outside OFFBOARD, or while aborting)."""
+        v = link.vehicles[i]
+        if v.sysid is None:
+            return
+        v.send(mavlink.MAVLink_command_long_message(v.sysid, v.compid, LOCKSTEP_COMMAND, 0,
+                                                    LOCKSTEP_STEP, 0, 0, 0, 0, 0, 0))
+
+    def end_cycle(self, link: GroundLink, ticked: set[int]) -> None:
+        for i in range(len(link.vehicles)):
+            if i not in ticked:
+                self.tick(link, i)
+        start = self.wall.now()
+        self.stats.cycles += 1
+        if self.stats.keep_send_times:
+            self.stats.send_wall.append(start)
+        n = len(link.vehicles)
+        first: float | None = None
+        while True:
+            link.poll()
+            now = self.wall.now()
+            fresh = [m for m in self._markers.values() if m > self._last_marker_ms]
+            if fresh and first is None:
+                first = now
+            if len(fresh) == n or (fresh and now - first >= self.partial_grace_s):
+                if len(fresh) < n:
+                    self.stats.partial += 1
+                self._last_marker_ms = max(fresh)
+                self.clock.t = max(self.clock.t, self._last_marker_ms / 1000.0)
+                return
+            waited = now - start
+            if not fresh and waited >= self.stall_timeout_s:
+                self.stats.stalls += 1
+                self.clock.t += max(self.step_s, waited)
+                return
+            limit = self.partial_grace_s if fresh else self.stall_timeout_s
+            link.wait_readable(min(0.005, max(limit - waited, 0.0)))
+
+
+class WallPacer:
+    """Cycles at ``rate_hz`` on the wall clock, pumping the link while it waits."""
+
+    def __init__(self, rate_hz: float, clock: Clock | None = None) -> None:
+        if not rate_hz > 0:
+            raise ValueError("rate_hz: must be > 0")
+        self.period = 1.0 / rate_hz
+        self.clock = clock if clock is not None else WallClock()
+        self.stats = PacingStats()
+        self._due: float | None = None
+
+    def attach(self, link: GroundLink) -> None:
+        return None
+
+    def end_cycle(self, link: GroundLink, ticked: set[int]) -> None:
+        now = self.clock.now()
+        self.stats.cycles += 1
+        if self.stats.keep_send_times:
+            self.stats.send_wall.append(now)
+        due = (now if self._due is None else self._due) + self.period
+        if now > due:  # this cycle's work ran past the next one's start: do not burst
+            self.stats.late += 1
+            due = now
+        self._due = due
+        while True:
+            link.poll()
+            left = due - self.clock.now()
+            if left <= 0.0:
+                return
+            link.wait_readable(left)
