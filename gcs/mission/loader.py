@@ -19,6 +19,7 @@ from .yaml_io import MissionError, read_mapping
 
 PROFILE_KINDS = {"airframes": AirframeSpec, "loads": LoadSpec}
 _PROFILE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,99}$")
+_UNSAFE_NAME = re.compile(r"[/\\\x00-\x1f\x7f]")
 # The profiles shipped with the project, used when the mission's folder has none.
 DEFAULT_PROFILES_DIR = Path(__file__).resolve().parents[2] / "mission_configs" / "profiles"
 
@@ -90,6 +91,10 @@ def validate_mission(data: dict[str, Any], source: Path | str) -> MissionSpec:
         spec = MissionSpec.model_validate(data)
     except ValidationError as exc:
         raise MissionError(format_validation_error(exc, source, MissionSpec, data)) from None
+    # The name becomes a directory (runs/<name>): no way out of it, nothing unprintable.
+    if spec.name in (".", "..") or _UNSAFE_NAME.search(spec.name):
+        raise MissionError(f"{source}: name: must be a plain name without path separators "
+                           f"or control characters, got {spec.name!r}")
     return spec
 
 

@@ -18,14 +18,42 @@ from yaml.events import AliasEvent
 from yaml.nodes import MappingNode
 
 MAX_FILE_BYTES = 1_000_000
+# A mission has a few hundred YAML nodes; pure-Python parsing costs ~60 us and ~1 kB
+# per node, so a 1 MB flow list (300k nodes) would take 20 s and 300 MB: stop early.
+MAX_NODES = 10_000
+# A message quotes the offending key; a hostile one must not flood the terminal.
+MAX_MESSAGE_CHARS = 1000
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
+
+
+def _one_line(text: str) -> str:
+    """Whitespace collapsed, control characters (terminal escapes) and lone surrogates
+    escaped, length capped: safe to print whatever the file contained."""
+    text = " ".join(text.split())
+    text = _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    if len(text) > MAX_MESSAGE_CHARS:
+        half = (MAX_MESSAGE_CHARS - 5) // 2
+        text = f"{text[:half]} ... {text[-half:]}"
+    return text
 
 
 class MissionError(ValueError):
     """An invalid mission or profile; ``str()`` is one line naming file and key."""
 
+    def __init__(self, message: object) -> None:
+        super().__init__(_one_line(str(message)))
+
 
 class _StrictLoader(yaml.SafeLoader):
+    _nodes = 0
+
     def compose_node(self, parent: Any, index: Any) -> Any:
+        self._nodes += 1
+        if self._nodes > MAX_NODES:
+            mark = self.peek_event().start_mark
+            raise yaml.YAMLError(f"line {mark.line + 1}: more than {MAX_NODES} YAML values; "
+                                 "a mission has a few hundred")
         if self.check_event(AliasEvent):
             event = self.peek_event()
             mark = event.start_mark

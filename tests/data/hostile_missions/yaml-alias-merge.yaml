@@ -1,0 +1,3 @@
+base: &b {duration_s: 5.0}
+mission:
+  <<: *b
