@@ -23,6 +23,7 @@ from ..autopilot.vehicle import VehicleModel, VehicleSample
 from ..mocap.tracker import LoadTracker
 from ..physics import NonFiniteStateError, PhysicsParams, SlackCableError
 from ..physics.kernel import LOAD_WIDTH, OFF_DQ, OFF_F, OFF_OMEGA, OFF_Q, OFF_QUAT, QUAD_WIDTH
+from ..physics.rotations import quat_to_matrix
 from ..plant import Plant
 from .config import BridgeConfig
 
@@ -91,22 +92,35 @@ class Engine:
         else:
             pos = blocks[:, OFF_Q:OFF_Q + 3].copy()
             vel = blocks[:, OFF_DQ:OFF_DQ + 3].copy()
-        forces: list[np.ndarray] = []
-
-        def specific_force(i: int) -> np.ndarray:
-            if not forces:
-                try:
-                    forces.append(self.plant.specific_forces())
-                except Exception:  # a broken state cannot be evaluated: report free fall
-                    forces.append(np.zeros((n, 3)))
-            return forces[0][i]
-
         free = not self.physics.has_load
+        on_ground = [bool(free and pos[i][2] > -GROUND_EPS) for i in range(n)]
+        q_cable = blocks[:, OFF_Q:OFF_Q + 3].copy() if self.physics.has_load else None
         self._samples = [VehicleSample(pos[i], vel[i], quat[i], omega[i],
-                                       lambda i=i: specific_force(i), motors[i],
-                                       bool(free and pos[i][2] > -GROUND_EPS)) for i in range(n)]
+                                       lambda i=i: self._specific_force(i, vel[i], quat[i],
+                                                                        motors[i], q_cable,
+                                                                        on_ground[i]),
+                                       motors[i], on_ground[i]) for i in range(n)]
         self._samples_k = self.k
         return self._samples
+
+    def _specific_force(self, i: int, vel: np.ndarray, quat: np.ndarray, motors: np.ndarray,
+                        q_cable: np.ndarray | None, on_ground: bool) -> np.ndarray:
+        """The accelerometer: the non-gravitational forces per unit mass, body FRD.
+
+        Rotor thrust along -z body, the airframe's drag and the cable's pull
+        ``T_i q_i`` (tension at the start of the last step); the ground's reaction
+        for a vehicle resting on it.
+        """
+        quad = self.physics.quads[i]
+        R = quat_to_matrix(quat)
+        ext = -quad.drag_coeff * (vel - self.physics.wind_velocity)
+        if q_cable is not None:
+            ext = ext + self.plant.tensions[i] * q_cable[i]
+        thrust = float(motors.sum())
+        if on_ground and thrust < quad.mass * self.physics.gravity:
+            # resting: thrust plus the ground's push hold the weight
+            return R.T @ np.array([0.0, 0.0, -self.physics.gravity])
+        return np.array([0.0, 0.0, -thrust / quad.mass]) + R.T @ ext / quad.mass
 
     def _sync(self, i: int) -> None:
         """Push vehicle i's actuation and rate-loop parameters to the plant if changed."""
