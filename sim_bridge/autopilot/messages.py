@@ -44,7 +44,7 @@ def _us(now: float) -> int:
 
 
 def euler(q: np.ndarray) -> tuple[float, float, float]:
-    w, x, y, z = q
+    w, x, y, z = q.tolist()
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
@@ -54,10 +54,11 @@ def euler(q: np.ndarray) -> tuple[float, float, float]:
 def geodetic(ap: EmulatedPX4, pos: np.ndarray) -> tuple[int, int, int]:
     """(lat 1e-7 deg, lon 1e-7 deg, alt mm AMSL) of a NED position relative to home."""
     cfg = ap.cfg
-    d = pos - ap.home
-    lat = cfg.home_lat_deg + math.degrees(d[0] / EARTH_RADIUS)
-    lon = cfg.home_lon_deg + math.degrees(d[1] / (EARTH_RADIUS * math.cos(math.radians(lat))))
-    alt = cfg.home_alt_m - pos[2]
+    home = ap.home
+    lat = cfg.home_lat_deg + math.degrees((float(pos[0]) - float(home[0])) / EARTH_RADIUS)
+    lon = cfg.home_lon_deg + math.degrees((float(pos[1]) - float(home[1]))
+                                          / (EARTH_RADIUS * math.cos(math.radians(lat))))
+    alt = cfg.home_alt_m - float(pos[2])
     return int(lat * 1e7), int(lon * 1e7), int(alt * 1000)
 
 
@@ -89,7 +90,7 @@ def build(ap: EmulatedPX4, name: str, now: float) -> MAVLinkMessage | None:
 def _attitude(ap, now):
     s = ap.sample
     r, p, y = euler(s.quat)
-    return M.MAVLink_attitude_message(_ms(now), r, p, y, *s.omega)
+    return M.MAVLink_attitude_message(_ms(now), r, p, y, *s.omega.tolist())
 
 
 def _attitude_quaternion(ap, now):
@@ -120,11 +121,12 @@ def _highres_imu(ap, now):
 def _global_position(ap, now):
     s = ap.sample
     lat, lon, alt = geodetic(ap, s.position)
-    rel = int((ap.home[2] - s.position[2]) * 1000)
-    v = np.clip(s.velocity * 100.0, -32767, 32767).astype(int)
-    hdg = int(math.degrees(euler(s.quat)[2]) * 100) % 36000
-    return M.MAVLink_global_position_int_message(_ms(now), lat, lon, alt, rel, int(v[0]), int(v[1]),
-                                                 int(v[2]), hdg)
+    rel = int((float(ap.home[2]) - float(s.position[2])) * 1000)
+    vx, vy, vz = (max(-32767, min(32767, int(c * 100.0))) for c in s.velocity.tolist())
+    w, x, y, z = s.quat.tolist()
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    hdg = int(math.degrees(yaw) * 100) % 36000
+    return M.MAVLink_global_position_int_message(_ms(now), lat, lon, alt, rel, vx, vy, vz, hdg)
 
 
 def _attitude_target(ap, now):
