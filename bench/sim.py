@@ -21,6 +21,7 @@ sys.path.insert(0, str(ROOT))
 from gcs.control import make_controller  # noqa: E402
 from gcs.mission import load_mission, views  # noqa: E402
 from gcs.mission.loader import validate_mission  # noqa: E402
+from gcs.mission.preflight import flat_model  # noqa: E402
 from gcs.runner.simulate import SimViews, simulate  # noqa: E402
 
 
@@ -52,7 +53,8 @@ def run(name: str, changes: dict[str, Any] | None = None) -> dict[str, Any]:
                   controller=make_controller(views.controller_config(spec),
                                              views.trajectory(spec)),
                   trajectory=views.trajectory(spec), thrust_models=views.thrust_models(spec),
-                  limits=views.safety_limits(spec), response=views.response_model(spec))
+                  limits=views.safety_limits(spec), response=views.response_model(spec),
+                  flat_model=None if spec.load is None else flat_model(spec, believed=True))
     return simulate(spec, sv, None, plots=False).metrics
 
 

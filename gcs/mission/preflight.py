@@ -28,11 +28,13 @@ class PreflightReport:
     min_tension_n: float = float("nan")  # nan without a load
 
 
-def flat_model(spec: MissionSpec) -> FlatModel:
-    """The true system's flat model (the mission's masses, not the controller's belief)."""
+def flat_model(spec: MissionSpec, believed: bool = False) -> FlatModel:
+    """The flat model of the true system (the mission's masses), or with
+    ``believed`` the controller's view (its load-mass estimate)."""
     sched = views.schedule(spec)
+    estimate = spec.controller.load_mass_estimate if believed else None
     return FlatModel(
-        load_mass=spec.load.mass,
+        load_mass=estimate or spec.load.mass,
         quad_masses=tuple(v.airframe.mass for v in spec.vehicles),
         cable_lengths=tuple(v.cable_length for v in spec.vehicles),
         beta=tuple(sched.beta),

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gcs.control import ControllerState, ControlOutput
+from gcs.flatness import FlatModel, forward
 from gcs.link.thrust_model import ThrustModel
 from gcs.trajectory import Trajectory
 
@@ -90,9 +91,14 @@ class ControlCycle:
     def __init__(self, controller: object, trajectory: Trajectory,
                  thrust_models: Sequence[ThrustModel], recorder: Recorder | None = None,
                  monitor: SafetyMonitor | None = None,
-                 compensator: LatencyCompensator | None = None) -> None:
+                 compensator: LatencyCompensator | None = None,
+                 flat_model: FlatModel | None = None) -> None:
+        """``flat_model``: the controller's flat model, for logging each vehicle's
+        nominal reference at the measurement time (None: without a load, each vehicle's
+        reference is the trajectory itself)."""
         self.controller = controller
         self.compensator = compensator
+        self.flat_model = flat_model
         self.trajectory = trajectory
         self.thrust_models = list(thrust_models)
         self.recorder = recorder
@@ -118,14 +124,21 @@ class ControlCycle:
                        thrust_vectors=np.asarray(out.thrust_vectors, dtype=float))
         if self.compensator is not None:
             self.compensator.commanded(sp.body_rates, sp.thrust_n, sp.thrust_vectors)
-        x_ld = self.trajectory.jet(m.t)[0]
+        jet = self.trajectory.jet(m.t)
+        x_ld = jet[0]
+        # the vehicles' nominal references at t (the controller's own are at its
+        # evaluation time, which the latency compensation puts ahead of t)
+        if self.flat_model is not None:
+            x_quad_ref = forward(jet, self.flat_model).x_Q[:, 0]
+        else:
+            x_quad_ref = np.tile(x_ld, (m.n, 1))
         tracked = m.x_l if m.x_l is not None else m.x_quads[0]
         tensions = m.tensions if m.tensions is not None else np.full(m.n, np.nan)
         lyap = out.lyapunov
         record = CycleRecord(
             t=m.t, x_l=np.asarray(tracked, dtype=float), x_ld=x_ld, tensions=tensions,
             thrust_n=thrust_n, thrust_normalized=normalized, body_rates=sp.body_rates,
-            x_quad=m.x_quads, x_quad_ref=np.asarray(out.reference.x_Qd, dtype=float),
+            x_quad=m.x_quads, x_quad_ref=x_quad_ref,
             tilt_deg=tilt_deg(R),
             lyapunov=(lyap.load, lyap.cable, lyap.inner, lyap.total),
         )

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from gcs.flatness import FlatModel
 from gcs.link.thrust_model import ThrustModel
 from gcs.trajectory import Trajectory
 from sim_bridge.autopilot.rate_loop import RateLoopParams
@@ -43,6 +44,7 @@ class SimViews:
     thrust_models: Sequence[ThrustModel]
     limits: SafetyLimits | None
     response: ResponseModel | None = None  # latency compensation (None: off)
+    flat_model: FlatModel | None = None  # the vehicles' nominal references (None: no load)
 
 
 @dataclass(frozen=True)
@@ -98,7 +100,7 @@ def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = 
     monitor = SafetyMonitor(views.limits) if views.limits is not None else None
     compensator = LatencyCompensator(views.response) if views.response is not None else None
     cycle = ControlCycle(views.controller, views.trajectory, views.thrust_models, recorder,
-                         monitor, compensator)
+                         monitor, compensator, views.flat_model)
     settings = LoopSettings(duration_s=spec.duration_s,
                             control_rate_hz=spec.simulation.control_rate_hz,
                             ideal_thrust=kind == IDEAL_THRUST_KIND)

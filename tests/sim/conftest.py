@@ -11,6 +11,7 @@ import pytest
 from gcs.control import make_controller
 from gcs.mission import MissionSpec, load_mission, views
 from gcs.mission.loader import validate_mission
+from gcs.mission.preflight import flat_model
 from gcs.runner.simulate import SimOutcome, SimViews, simulate
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -39,6 +40,7 @@ def run(spec: MissionSpec, out_dir: Path | None = None) -> SimOutcome:
         thrust_models=views.thrust_models(spec),
         limits=views.safety_limits(spec),
         response=views.response_model(spec),
+        flat_model=None if spec.load is None else flat_model(spec, believed=True),
     )
     return simulate(spec, sim_views, out_dir, plots=False)
 

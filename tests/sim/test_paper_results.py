@@ -95,3 +95,26 @@ def test_settled_run_matches_the_flat_prediction(cooperative_circle) -> None:
     tension = np.concatenate([rec.column(f"T_{i}")[settled] for i in range(2)])
     assert thrust.max() == pytest.approx(report.peak_thrust_n, rel=0.02)
     assert tension.min() == pytest.approx(report.min_tension_n, rel=0.02)
+
+
+def _vehicle_error(outcome, i: int) -> np.ndarray:
+    rec = outcome.recorder
+    return np.column_stack([rec.column(f"x_Q_{i}_{a}") - rec.column(f"x_Qd_{i}_{a}")
+                            for a in "xyz"])
+
+
+def test_vehicles_follow_their_nominal_references(cooperative_circle) -> None:
+    """Fig. 6: the cable configuration the flat outputs specify is kept."""
+    settled = cooperative_circle.recorder.column("t") >= 15.0
+    for i in range(2):
+        err = np.linalg.norm(_vehicle_error(cooperative_circle, i)[settled], axis=1)
+        assert err.max() < 0.03
+
+
+def test_free_flying_vehicles_oscillate_like_fig5b() -> None:
+    """Fig. 5b: undamped oscillation, the z error about zero (weight feed-forward)."""
+    free = run(mission("paper-circle-free-flying", duration_s=20.0))
+    settled = free.recorder.column("t") >= 10.0
+    z = _vehicle_error(free, 1)[settled, 2]
+    assert abs(z.mean()) < 0.25 * (z.max() - z.min())
+    assert z.max() - z.min() > 0.1
