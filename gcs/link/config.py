@@ -118,6 +118,7 @@ class LinkConfig:
     signing_key: bytes | None = None
     tlog_path: str | Path | None = None
     max_datagrams_per_poll: int = 10_000
+    tcp_connect_timeout_s: float = 2.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "vehicles", tuple(self.vehicles))
@@ -134,7 +135,7 @@ class LinkConfig:
         _check_id("own_compid", self.own_compid, lo=0)
         for name in ("heartbeat_hz", "command_timeout_s", "command_in_progress_timeout_s",
                      "telemetry_timeout_s", "heartbeat_timeout_s",
-                     "statustext_chunk_timeout_s"):
+                     "statustext_chunk_timeout_s", "tcp_connect_timeout_s"):
             _check_pos(name, getattr(self, name))
         for name in ("ack_dedupe_s", "statustext_grace_s"):
             _check_pos(name, getattr(self, name), allow_zero=True)

@@ -61,7 +61,7 @@ class GroundLink:
                                      config.ack_dedupe_s, config.statustext_grace_s)
 
     # -- lifecycle ------------------------------------------------------------
-    def open(self, connect_timeout_s: float = 2.0) -> None:
+    def open(self) -> None:
         """Open every channel (one per distinct local resource) and the tlog."""
         if self.channels:
             return
@@ -82,7 +82,7 @@ class GroundLink:
                 if cfg.signing_key is not None:
                     signing = Signing(cfg.signing_key, signing_timestamp(self._unix.now()),
                                       link_id=len(self.channels))
-                self.channels[ep.key] = Channel(open_transport(ep, connect_timeout_s),
+                self.channels[ep.key] = Channel(open_transport(ep, cfg.tcp_connect_timeout_s),
                                                 cfg.own_sysid, cfg.own_compid, self.tlog,
                                                 signing, cfg.max_datagrams_per_poll)
         except OSError as e:
@@ -138,9 +138,13 @@ class GroundLink:
         r, _, _ = select.select(fds, [], [], max(timeout_s, 0.0))
         return bool(r)
 
+    @staticmethod
+    def _gcs_heartbeat() -> MAVLinkMessage:
+        return mavlink.MAVLink_heartbeat_message(
+            mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE, 3)
+
     def _send_heartbeats(self, now: float) -> None:
-        hb = mavlink.MAVLink_heartbeat_message(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID,
-                                               0, 0, mavlink.MAV_STATE_ACTIVE, 3)
+        hb = self._gcs_heartbeat()
         for ch in self.channels.values():
             ch.send(hb, ch.known_peers())
         period = 1.0 / self.config.heartbeat_hz
@@ -168,9 +172,9 @@ class GroundLink:
                 v.bind(msg.get_srcSystem(), now)
                 v.handle(msg, now)
                 # PX4 answers commands only to a peer it has heard: say hello at once
-                ch.send(mavlink.MAVLink_heartbeat_message(
-                    mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0,
-                    mavlink.MAV_STATE_ACTIVE, 3), [p for p in [ch.peer_for(v.sysid)] if p])
+                peer = ch.peer_for(msg.get_srcSystem())
+                if peer is not None:
+                    ch.send(self._gcs_heartbeat(), [peer])
                 return
         key = (str(ch.transport.endpoint), msg.get_srcSystem(), msg.get_srcComponent())
         self.unknown[key] = self.unknown.get(key, 0) + 1
