@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import commands, messages
+from . import commands, flight, messages
 from .config import AutopilotConfig
 from .landing import LandDetector
 from .mavlink_io import MAVLinkMessage, mavlink
@@ -39,9 +39,8 @@ ACTION_DISARM = 7
 POSITION_MODES = frozenset({Mode.AUTO_LOITER, Mode.AUTO_MISSION, Mode.POSCTL, Mode.ALTCTL,
                             Mode.STABILIZED, Mode.MANUAL, Mode.ACRO, Mode.AUTO_LAND,
                             Mode.AUTO_DESCEND, Mode.AUTO_RTL, Mode.AUTO_TAKEOFF})
-SINK_MODES = frozenset({Mode.POSCTL, Mode.ALTCTL, Mode.STABILIZED, Mode.MANUAL, Mode.ACRO})
-LAND_MODES = frozenset({Mode.AUTO_LAND, Mode.AUTO_DESCEND})
-RTL_ACCEPT_RADIUS = 1.0  # m: PX4 NAV_ACC_RAD-like arrival radius
+SINK_MODES = flight.SINK_MODES
+LAND_MODES = flight.LAND_MODES
 
 
 @dataclass
@@ -352,45 +351,13 @@ class EmulatedPX4:
         if self.land.landed and self.mode is not Mode.AUTO_TAKEOFF:
             self._actuate(True, np.zeros(3), 0.0, integrate=False)  # idle on the ground
             return
-        target, vz_sp = self._position_target()
+        target, vz_sp = flight.position_target(self)
         hover = self.params["MPC_THR_HOVER"]
         thr = self.pos_ctrl.thrust_vector(max(dt, 1e-4), s.position, s.velocity, target,
                                           np.zeros(3), hover, vz_sp)
         rates, collective = self.pos_ctrl.attitude_rates(s.quat, thr, self.hold_yaw,
                                                          self.params["MPC_THR_MIN"])
         self._actuate(True, rates, collective)
-
-    def _position_target(self) -> tuple[np.ndarray, float | None]:
-        """Position setpoint and, when descending at a set speed, that speed (NED)."""
-        mode = self.mode
-        if mode in LAND_MODES:
-            return self.hold_pos, self.params["MPC_LAND_SPEED"]
-        if mode in SINK_MODES:
-            return self.hold_pos, self.cfg.failsafe_sink_speed
-        if mode is Mode.AUTO_TAKEOFF:
-            target = self.hold_pos.copy()
-            target[2] = self.home[2] - self.cfg.takeoff_altitude
-            if abs(self.sample.position[2] - target[2]) < 0.2:
-                self.set_mode(Mode.AUTO_LOITER, self.last_update or 0.0, user=True)
-            return target, None
-        if mode is Mode.AUTO_RTL:
-            return self._rtl_target()
-        return self.hold_pos, None
-
-    def _rtl_target(self) -> tuple[np.ndarray, float | None]:
-        pos = self.sample.position
-        return_z = min(self.hold_pos[2], self.home[2] - self.params["RTL_RETURN_ALT"])
-        if self.rtl_phase == 0:  # climb
-            target = np.array([self.hold_pos[0], self.hold_pos[1], return_z])
-            if abs(pos[2] - return_z) < RTL_ACCEPT_RADIUS:
-                self.rtl_phase = 1
-            return target, None
-        if self.rtl_phase == 1:  # return at altitude
-            target = np.array([self.home[0], self.home[1], return_z])
-            if np.linalg.norm(pos[:2] - self.home[:2]) < RTL_ACCEPT_RADIUS:
-                self.rtl_phase = 2
-            return target, None
-        return np.array([self.home[0], self.home[1], pos[2]]), self.params["MPC_LAND_SPEED"]
 
     def _battery(self, dt: float) -> None:
         b = self.cfg.battery
