@@ -216,3 +216,17 @@ def test_lockstep_is_deterministic(start_bridge):
         assert bridge.engine.now == pytest.approx(1.55)
     assert finals[0][0] < -0.5
     np.testing.assert_array_equal(finals[0], finals[1])
+
+
+def test_takeoff_from_the_ground_then_hold(start_bridge):
+    bridge, gcs, _ = start_bridge(ground)
+    got = []
+    gcs.command(0, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 1)  # in AUTO.LOITER: idles on the ground
+    gcs.run_steps(100, [1], sink=got)
+    assert abs(last(got, "LOCAL_POSITION_NED").z) < 0.05
+    assert last(got, "EXTENDED_SYS_STATE").landed_state == M.MAV_LANDED_STATE_ON_GROUND
+    gcs.command(0, 1, M.MAV_CMD_NAV_TAKEOFF)
+    gcs.run_steps(800, [1], sink=got)
+    assert "Takeoff detected\t" in texts(got)
+    assert last(got, "HEARTBEAT").custom_mode == LOITER
+    assert last(got, "LOCAL_POSITION_NED").z == pytest.approx(-2.5, abs=0.3)
