@@ -105,3 +105,23 @@ def test_mocap_may_not_send_to_an_autopilot_port():
     s = carrying_formation(3)
     with pytest.raises(ValueError, match="mocap.remote_port"):
         BridgeConfig(s.config.autopilots, MocapConfig(remote_port=s.config.autopilots[1].bind_port))
+
+
+def test_gcs_takes_over_the_formation_in_offboard_and_hands_back(start_bridge):
+    bridge, gcs, setup = start_bridge(formation)
+    sysids = [1, 2, 3]
+    thrust = {i: bridge.engine.autopilots[i].actuation.thrust for i in range(3)}
+    got = []
+    gcs.run_steps(20, sysids, thrust, got)  # a stream first, as PX4 requires
+    for i, s in enumerate(sysids):
+        gcs.command(i, s, M.MAV_CMD_DO_SET_MODE, 1, 6)
+    gcs.run_steps(110, sysids, thrust, got)
+    assert [a.result for a in acks(got, M.MAV_CMD_DO_SET_MODE)] == [0] * 6
+    for i in range(3):
+        hb = last([(j, m) for j, m in got if m.get_srcSystem() == i + 1], "HEARTBEAT", i)
+        assert (hb.custom_mode, hb.base_mode) == (393216, 0x81)
+    for i, s in enumerate(sysids):
+        gcs.command(i, s, M.MAV_CMD_DO_SET_MODE, 1, 4, 3)
+    gcs.run_steps(200, sysids, sink=got)
+    assert all(ap.mode.name == "AUTO_LOITER" for ap in bridge.engine.autopilots)
+    assert bridge.engine.fault is None and np.all(bridge.engine.plant.tensions > 0.1)
