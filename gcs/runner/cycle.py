@@ -94,8 +94,8 @@ class ControlCycle:
                  compensator: LatencyCompensator | None = None,
                  flat_model: FlatModel | None = None) -> None:
         """``flat_model``: the controller's flat model, for logging each vehicle's
-        nominal reference at the measurement time (None: without a load, each vehicle's
-        reference is the trajectory itself)."""
+        nominal reference at the measurement time (None: the controller's own reference;
+        without a load each vehicle's reference is the trajectory itself)."""
         self.controller = controller
         self.compensator = compensator
         self.flat_model = flat_model
@@ -130,8 +130,10 @@ class ControlCycle:
         # evaluation time, which the latency compensation puts ahead of t)
         if self.flat_model is not None:
             x_quad_ref = forward(jet, self.flat_model).x_Q[:, 0]
-        else:
+        elif m.x_l is None:
             x_quad_ref = np.tile(x_ld, (m.n, 1))
+        else:  # no flat model given: the controller's (at its evaluation time)
+            x_quad_ref = np.asarray(out.reference.x_Qd, dtype=float)
         tracked = m.x_l if m.x_l is not None else m.x_quads[0]
         tensions = m.tensions if m.tensions is not None else np.full(m.n, np.nan)
         lyap = out.lyapunov
