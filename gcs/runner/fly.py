@@ -200,6 +200,7 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
             link.open()
             if embedded:
                 bridge = _start_bridge(spec, fv, options, lockstep)
+                runner.bridge = bridge  # for per-cycle hooks (fault injection in tests)
                 events.emit(0.0, "bridge", mode="lockstep" if lockstep else "realtime",
                             process=options.mission_path is not None,
                             endpoints=bridge.describe())

@@ -145,6 +145,7 @@ class FlightRunner:
         self._rates: list[tuple[int, list[PendingCommand]]] | None = None
         self.setpoints_sent = 0
         self.cycles = 0
+        self.bridge: object = None  # the embedded bridge, when there is one (hooks)
 
     # -- bookkeeping ------------------------------------------------------------------
     def now(self) -> float:
@@ -219,7 +220,8 @@ class FlightRunner:
         link = self.link
         now = self.clock.now()
         m = link.snapshot(now)
-        self.monitor.observe(self.now(), m)
+        if self.phase in MONITORED:  # gaps count while flying, not at default rates
+            self.monitor.observe(self.now(), m)
         if self.phase in MONITORED or self.phase is Phase.PREFLIGHT:
             reason = self._watch(m, now)
             if reason is not None:
@@ -323,13 +325,15 @@ class FlightRunner:
             # asked here, not in connect(): in lockstep the clock moves only while stepping
             self._submit_all(self._request_rates, list(range(plan.n)))
             self._rates = self._pending
-        rates_done = all(p.done for _, ps in self._rates for p in ps)
+        # wait for the controller's inputs; the stops of unused streams finish meanwhile
+        rates_done = all(p.done for _, ps in self._rates for p in ps if p.params[1] > 0)
         if (len(self.battery) < plan.n or not rates_done) and waited < plan.preflight_timeout_s:
             return  # give SYS_STATUS a chance; without it the battery is not checked
         for _, ps in self._rates:
             for p in ps:
                 if p.done and not p.result.accepted:
                     self.events.emit(self.now(), "warning", what=str(p.result))
+        self._rates = []
         for v in vehicles:
             if v.heartbeat.system_status in BAD_STATES:
                 self._finish(EXIT_ABORTED, f"preflight: {v.name} reports system status "

@@ -26,6 +26,7 @@ from typing import Protocol
 from gcs.link import GroundLink
 from gcs.link.clock import Clock, WallClock
 from gcs.link.mav import MAVLinkMessage, mavlink
+from gcs.link.vehicle import VehicleLink
 
 LOCKSTEP_COMMAND = 31011  # MAV_CMD_USER_2, the bridge's lockstep command
 LOCKSTEP_STEP = 2
@@ -35,19 +36,13 @@ Tap = Callable[[int, MAVLinkMessage, float], bool]
 
 
 def tap_vehicle_frames(link: GroundLink, tap: Tap) -> None:
-    """Call ``tap(vehicle index, msg, t)`` for every frame routed to a vehicle, before the
-    link handles it; a True return swallows the frame (the link never sees it).
+    """Call ``tap(vehicle index, msg, t)`` for every frame of a vehicle, before the link
+    handles it; a True return consumes the frame (``GroundLink.listeners``)."""
 
-    The link offers no per-message hook; this wraps each ``VehicleLink.handle``.
-    """
-    for v in link.vehicles:
-        inner = v.handle
+    def listener(v: VehicleLink, msg: MAVLinkMessage, t: float) -> bool:
+        return tap(v.index, msg, t)
 
-        def handle(msg: MAVLinkMessage, t: float, inner=inner, i=v.index) -> None:
-            if not tap(i, msg, t):
-                inner(msg, t)
-
-        v.handle = handle  # type: ignore[method-assign]
+    link.listeners.append(listener)
 
 
 class Pacer(Protocol):
@@ -62,8 +57,8 @@ class Pacer(Protocol):
 class PacingStats:
     """cycles: ended cycles. late: cycles whose work ran past the next cycle's due time
     (wall pacer). stalls: lockstep waits that timed out; partial: lockstep steps ended
-without every vehicle's marker. send_wall: wall
-    time of each cycle's end (the moment its setpoints were out), for jitter figures."""
+    without every vehicle's marker. send_wall: wall time of each cycle's end (the
+    moment its setpoints were out), for jitter figures."""
 
     cycles: int = 0
     late: int = 0
@@ -103,6 +98,7 @@ class LockstepPacer:
         self.stats = PacingStats()
         self._markers: dict[int, int] = {}  # vehicle -> newest marker (ms)
         self._last_marker_ms = -1
+        self._silent: set[int] = set()
 
     def attach(self, link: GroundLink) -> None:
         tap_vehicle_frames(link, self._tap)
@@ -130,18 +126,21 @@ class LockstepPacer:
         self.stats.cycles += 1
         if self.stats.keep_send_times:
             self.stats.send_wall.append(start)
-        n = len(link.vehicles)
+        # wait for the vehicles that sent the last marker (a silent one is not waited for
+        # again until it speaks: a dead link costs one grace period, not one per cycle)
+        expect = {i for i in range(len(link.vehicles)) if i not in self._silent}
         first: float | None = None
         while True:
             link.poll()
             now = self.wall.now()
-            fresh = [m for m in self._markers.values() if m > self._last_marker_ms]
+            fresh = {i for i, m in self._markers.items() if m > self._last_marker_ms}
             if fresh and first is None:
                 first = now
-            if len(fresh) == n or (fresh and now - first >= self.partial_grace_s):
-                if len(fresh) < n:
+            if fresh and (fresh >= expect or now - first >= self.partial_grace_s):
+                if len(fresh) < len(link.vehicles):
                     self.stats.partial += 1
-                self._last_marker_ms = max(fresh)
+                self._silent = set(range(len(link.vehicles))) - fresh
+                self._last_marker_ms = max(self._markers[i] for i in fresh)
                 self.clock.t = max(self.clock.t, self._last_marker_ms / 1000.0)
                 return
             waited = now - start
