@@ -218,7 +218,8 @@ class CoopliftApp(App):
         model = RunModel(spec.n, spec.duration_s, names, spec.connections.own_sysid,
                          self.settings.model)
         model.log(f"launched {' '.join(request.argv()[1:])} (pid {flight.pid})")
-        view = RunView(entry.name, label, request.out_dir, spec.monitor.telemetry_timeout_s)
+        view = RunView(entry.name, label, request.out_dir, spec.monitor.telemetry_timeout_s,
+                       has_load=spec.load is not None)
         self.run_screen = RunScreen(model, LiveSource(model, flight), view, self.settings.plot)
         self.push_screen(self.run_screen)
 
@@ -250,9 +251,9 @@ class CoopliftApp(App):
             spec = entry.spec
             names = [v.name or f"vehicle {i}" for i, v in enumerate(spec.vehicles)]
             sysid, stale = spec.connections.own_sysid, spec.monitor.telemetry_timeout_s
-            n = n or spec.n
+            n, has_load = n or spec.n, spec.load is not None
         else:
-            names, sysid, stale = [], DEFAULT_GROUND_SYSID, float("inf")
+            names, sysid, stale, has_load = [], DEFAULT_GROUND_SYSID, float("inf"), True
         if n == 0 and not (run_dir / "flight.tlog").exists():
             self.notify(f"{run_dir}: no timeseries.csv or flight.tlog to replay",
                         severity="error")
@@ -260,8 +261,8 @@ class CoopliftApp(App):
         model = RunModel(n, end, names, sysid, self.settings.model)
         source = ReplaySource(model, run_dir, WallClock(), self.settings.replay_pace)
         title = str(metrics.get("mission", run_dir.name))
-        self.run_screen = RunScreen(model, source, RunView(title, "replay", run_dir, stale),
-                                    self.settings.plot)
+        view = RunView(title, "replay", run_dir, stale, has_load)
+        self.run_screen = RunScreen(model, source, view, self.settings.plot)
         self.push_screen(self.run_screen)
 
 

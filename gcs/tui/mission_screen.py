@@ -4,6 +4,8 @@ vehicles, and to open a past run."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from rich.markup import escape
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -22,8 +24,16 @@ def entry_label(entry: MissionEntry) -> str:
     return f"{_MARK[entry.status]} {escape(entry.name)}"
 
 
+def shown_path(path: Path) -> str:
+    """Relative to the working directory when below it (shorter on 80 columns)."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
 def entry_detail(entry: MissionEntry) -> str:
-    lines = [f"[b]{escape(entry.name)}[/]  [dim]{escape(str(entry.path))}[/]"]
+    lines = [f"[b]{escape(entry.name)}[/]  [dim]{escape(shown_path(entry.path))}[/]"]
     if entry.spec is not None and entry.spec.description:
         lines.append(escape(entry.spec.description))
     lines.append("")

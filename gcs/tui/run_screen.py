@@ -42,6 +42,7 @@ class RunView:
     mode: str
     out_dir: Path
     stale_after_s: float
+    has_load: bool = True
 
 
 class RunScreen(Screen):
@@ -77,9 +78,14 @@ class RunScreen(Screen):
         with Horizontal(id="plots"):
             yield SeriesPlot("load error (m)", ["e_l_norm"], ["|e_l|"], self.plot_settings,
                              id="plot-error")
-            yield SeriesPlot("cable tensions (N)" if self.model.tensions() else "thrust",
-                             [f"T_{i}" for i in range(n)], [f"T{i}" for i in range(n)],
-                             self.plot_settings, id="plot-tension")
+            if self.view.has_load:
+                yield SeriesPlot("cable tensions (N)", [f"T_{i}" for i in range(n)],
+                                 [f"T{i}" for i in range(n)], self.plot_settings,
+                                 id="plot-tension")
+            else:
+                yield SeriesPlot("thrust (0-1)", [f"thrust_norm_{i}" for i in range(n)],
+                                 [f"u{i}" for i in range(n)], self.plot_settings,
+                                 id="plot-thrust")
         yield ResultPanel(id="results")
         yield RichLog(id="events", max_lines=500, wrap=True, markup=False)
         yield Footer()

@@ -70,6 +70,10 @@ async def test_sim_run_completes_then_replays(missions_dir: Path, tmp_path: Path
                            screen.query_one(LoadPanel), *screen.query(SeriesPlot)):
                 assert _inside(widget, w, h), (widget, widget.region, (w, h))
         assert all(p.region.height >= 4 for p in screen.query(SeriesPlot))
+        await pilot.resize_terminal(40, 12)  # too small to be useful, but no crash
+        await pilot.pause(0.2)
+        await pilot.resize_terminal(*SIZE)
+        await pilot.pause(0.2)
         await pilot.press("escape")
         await wait_until(pilot, lambda: isinstance(app.screen, MissionScreen), 5, "back")
         # open that past run and replay it to the end
@@ -111,7 +115,8 @@ async def test_live_values_then_abort_from_the_keyboard(missions_dir: Path,
 
 
 async def test_quit_while_flying_asks_then_aborts(missions_dir: Path, tmp_path: Path) -> None:
-    short_mission(missions_dir, 60.0)
+    # long enough that the (faster than real time) simulation outlasts the questions
+    short_mission(missions_dir, 150.0)
     app = _app(missions_dir, tmp_path)
     async with app.run_test(size=SIZE) as pilot:
         await _ready(pilot, app)
@@ -122,14 +127,15 @@ async def test_quit_while_flying_asks_then_aborts(missions_dir: Path, tmp_path: 
         await pilot.press("q")
         await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")
         await pilot.press("n")
-        await pilot.pause(0.3)
-        assert isinstance(app.screen, RunScreen) and flight.running and not flight.signals_sent
+        await wait_until(pilot, lambda: isinstance(app.screen, RunScreen), 5, "no")
+        assert flight.running and not flight.signals_sent
         await pilot.press("q")
         await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")
         await pilot.press("y")
+        assert flight.signals_sent == ["SIGINT"] and app.quit_pending
         await wait_until(pilot, lambda: not flight.running, SLOW_S, "the flight to end")
         await pilot.pause(0.5)
-    assert flight.signals_sent[0] == "SIGINT" and flight.poll() == 1
+    assert flight.poll() == 1 and app.run_screen.model.elapsed < 150.0 - 1.0
 
 
 async def test_bad_missions_show_as_errors(missions_dir: Path, tmp_path: Path) -> None:
