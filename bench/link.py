@@ -5,7 +5,9 @@ with ATTITUDE_QUATERNION + LOCAL_POSITION_NED (the setpoint's time_boot_ms echoe
 Prints:
   1. pump rate: frames/s that ``poll()`` decodes and routes (peers flooding telemetry),
   2. a 100 Hz control cycle (poll + snapshot + 2 setpoints): per-cycle CPU time of
-     the link, and the round trip setpoint out -> echoed telemetry in.
+     the link, and the round trip setpoint out -> echoed telemetry in,
+  3. lockstep against the embedded bridge (2 vehicles on the ground, 10 ms steps,
+     PX4's default telemetry): steps per wall second and x real time.
 
 Run: .venv/bin/python bench/link.py [--seconds 3]
 """
@@ -95,6 +97,7 @@ def echo_peer(sysid: int, gcs_port: int, flood_s: float, stop: mp.Event) -> None
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=3.0, help="length of each phase")
+    ap.add_argument("--no-lockstep", action="store_true", help="skip the bridge phase")
     args = ap.parse_args()
     ports = [_free_port(), _free_port()]
     stop = mp.Event()
@@ -176,7 +179,50 @@ def main() -> int:
         link.close()
         for p in procs:
             p.join(timeout=2.0)
+    if not args.no_lockstep:
+        bench_lockstep(args.seconds)
     return 0
+
+
+def bench_lockstep(seconds: float) -> None:
+    from gcs.link.lockstep import Lockstep, LockstepClock
+    from sim_bridge.bridge import LOCKSTEP, Bridge
+    from sim_bridge.runtime.presets import ground_vehicles
+
+    base = _free_port()
+    while base > 60000:
+        base = _free_port()
+    setup = ground_vehicles(2, port_base=base + 2, remote_base=base)
+    bridge = Bridge(*setup.args(), clock_mode=LOCKSTEP).start()
+    clock = LockstepClock()
+    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),
+                                           VehicleEndpoint(f"udpin://:{base + 1}")),
+                                 telemetry_rates_hz={}, request_autopilot_version=False),
+                      clock=clock)
+    ls = Lockstep(link, clock)
+    try:
+        if not ls.connect(timeout_s=5.0).ok:
+            print("lockstep: vehicles not found")
+            return
+        t0, sim0, steps, cpu = time.monotonic(), clock.now(), 0, 0.0
+        while time.monotonic() - t0 < seconds:
+            c0 = time.process_time()
+            link.snapshot()
+            for i in range(2):
+                link.send_rates_thrust(i, (0.0, 0.0, 0.0), 0.0)
+            r = ls.step()
+            cpu += time.process_time() - c0
+            if not r.ok:
+                print(f"lockstep: step failed, missing {r.missing}")
+                return
+            steps += 1
+        wall = time.monotonic() - t0
+        print(f"lockstep (bridge in-process, 2 vehicles, 10 ms steps): {steps / wall:,.0f} steps/s"
+              f" = {(clock.now() - sim0) / wall:.1f}x real time; process CPU per step "
+              f"{1e6 * cpu / steps:.0f} us (link + the bridge thread)")
+    finally:
+        link.close()
+        bridge.stop()
 
 
 if __name__ == "__main__":

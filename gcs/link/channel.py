@@ -18,11 +18,17 @@ from .tlog import TlogWriter
 
 @dataclass(frozen=True)
 class Signing:
-    """Key and initial timestamp (10 us since 2015) for one channel; link_id per channel."""
+    """Key and initial timestamp (10 us since 2015) for one channel; link_id per channel.
+
+    now_timestamp: the current signing timestamp from calendar time; each send takes
+    max(last + 1, now) so the stamps stay monotonic and never fall behind real time
+    (pymavlink alone adds 1 per frame, which drifts back a second per second at 100
+    frames/s, and a receiver rejects a new stream more than a minute behind)."""
 
     key: bytes
     initial_timestamp: int
     link_id: int
+    now_timestamp: Callable[[], int] | None = None
 
 
 class Channel:
@@ -104,6 +110,9 @@ class Channel:
         """Encode once (one sequence number) and send to every peer; tlog it once."""
         if not peers:
             return False
+        if self._signing is not None and self._signing.now_timestamp is not None:
+            sig = self._tx.signing
+            sig.timestamp = max(sig.timestamp, self._signing.now_timestamp())
         buf = msg.pack(self._tx)
         self._tx.seq = (self._tx.seq + 1) % 256
         sent = False

@@ -81,7 +81,8 @@ class GroundLink:
                 signing = None
                 if cfg.signing_key is not None:
                     signing = Signing(cfg.signing_key, signing_timestamp(self._unix.now()),
-                                      link_id=len(self.channels))
+                                      link_id=len(self.channels),
+                                      now_timestamp=lambda: signing_timestamp(self._unix.now()))
                 self.channels[ep.key] = Channel(open_transport(ep, cfg.tcp_connect_timeout_s),
                                                 cfg.own_sysid, cfg.own_compid, self.tlog,
                                                 signing, cfg.max_datagrams_per_poll)

@@ -93,3 +93,35 @@ def test_signed_link_talks_to_a_keyed_peer_and_drops_unsigned_telemetry(tmp_path
             ours += 1
             assert m.get_msgbuf()[2] & 0x01
     assert ours > 5 and len(data) > 0
+
+
+def test_signing_timestamps_are_monotonic_and_follow_calendar_time() -> None:
+    import socket
+
+    from gcs.link import ManualClock
+
+    vehicle = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    vehicle.bind(("127.0.0.1", 0))
+    vehicle.settimeout(2.0)
+    unix = ManualClock(1.8e9)
+    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(
+        f"udpout://127.0.0.1:{vehicle.getsockname()[1]}", sysid=1),), signing_key=KEY),
+        unix_clock=unix)
+
+    def stamp() -> int:
+        data = vehicle.recv(4096)
+        assert data[2] & 0x01  # signed
+        return int.from_bytes(data[-12:-6], "little")
+
+    try:
+        link.open()  # sends a heartbeat
+        first = stamp()
+        assert first == int((1.8e9 - 1420070400) * 100_000)
+        link.send_rates_thrust(0, (0, 0, 0), 0.1)
+        assert stamp() == first + 1  # same calendar time: one tick later
+        unix.advance(100.0)
+        link.send_rates_thrust(0, (0, 0, 0), 0.1)
+        assert stamp() == first + 100 * 100_000  # caught up with calendar time
+    finally:
+        link.close()
+        vehicle.close()
