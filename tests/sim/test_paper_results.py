@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import mission, run
+from sim_helpers import mission, run
 
 from gcs.mission.preflight import preflight
 from gcs.runner.metrics import METRIC_KEYS
