@@ -17,6 +17,16 @@ from .signing import SigningConfig, configure_signing  # noqa: E402
 
 MAVLinkMessage = mavlink.MAVLink_message
 
+try:  # pymavlink itself uses fastcrc when it is installed
+    from fastcrc.crc16 import mcrf4xx as _mcrf4xx
+except ImportError:  # pragma: no cover
+    _mcrf4xx = None
+
+_SAT = mavlink.MAVLink_set_attitude_target_message
+_SAT_ID = _SAT.id
+_SAT_SIZE = _SAT.unpacker.size
+_SAT_EXTRA = bytes([_SAT.crc_extra])
+
 
 class _NullFile:
     """pymavlink wants a file to write to; the codec returns bytes instead."""
@@ -49,6 +59,9 @@ class LinkCodec:
         return msg.pack(self._tx)
 
     def decode(self, data: bytes) -> list[MAVLinkMessage]:
+        fast = self._decode_setpoint(data)
+        if fast is not None:
+            return [fast]
         out: list[MAVLinkMessage] = []
         try:
             msgs = self._rx.parse_buffer(data)
@@ -66,3 +79,25 @@ class LinkCodec:
             else:
                 out.append(m)
         return out
+
+    def _decode_setpoint(self, data: bytes) -> MAVLinkMessage | None:
+        """The offboard stream's hot path: a datagram holding exactly one unsigned
+        MAVLink 2 SET_ATTITUDE_TARGET, decoded without pymavlink's byte-wise parser.
+        Anything else (or a signed link) returns None and takes the general path."""
+        if (_mcrf4xx is None or len(data) < 12 or data[0] != 0xFD or data[2] != 0
+                or self._rx.signing.secret_key is not None):
+            return None
+        n = data[1]
+        if len(data) != 12 + n or (data[7] | data[8] << 8 | data[9] << 16) != _SAT_ID:
+            return None
+        if _mcrf4xx(data[1:10 + n] + _SAT_EXTRA, 0xFFFF) != (data[10 + n] | data[11 + n] << 8):
+            return None
+        payload = data[10:10 + n]
+        if n < _SAT_SIZE:
+            payload = payload + bytes(_SAT_SIZE - n)  # MAVLink 2 trims trailing zeros
+        t, q0, q1, q2, q3, r, p, y, thrust, ts, tc, mask = _SAT.unpacker.unpack(
+            payload[:_SAT_SIZE])
+        msg = _SAT(t, ts, tc, mask, [q0, q1, q2, q3], r, p, y, thrust)
+        msg._header = mavlink.MAVLink_header(_SAT_ID, 0, data[3], n, data[4], data[5], data[6])
+        msg._msgbuf = bytearray(data)
+        return msg
