@@ -73,22 +73,26 @@ class FlyMonitor:
 
     # -- link ---------------------------------------------------------------------
     def check_link(self, now: float, m: Measurements, link: GroundLink) -> str | None:
-        """The first vehicle or tracker that stopped talking, in one line (None: fine)."""
+        """Every vehicle (and the tracker) that stopped talking, in one line (None: fine).
+        In lockstep a dead link stops the bridge for everyone: all are then named."""
+        lost = []
         for v in link.vehicles:
             age = v.heartbeat_age(now)
             if age > self.s.heartbeat_timeout_s:
-                return (f"{v.name}: heartbeat lost (last one {_age(age)} ago, limit "
-                        f"{self.s.heartbeat_timeout_s:g} s)")
+                lost.append(f"{v.name}: heartbeat lost (last one {_age(age)} ago, limit "
+                            f"{self.s.heartbeat_timeout_s:g} s)")
+                continue
             for part in ("attitude", "position"):
                 a = m.ages.get(f"{v.name}.{part}", math.inf)
                 if a > self.s.telemetry_timeout_s:
-                    return (f"{v.name}: telemetry lost ({part} {_age(a)} old, limit "
-                            f"{self.s.telemetry_timeout_s:g} s)")
+                    lost.append(f"{v.name}: telemetry lost ({part} {_age(a)} old, limit "
+                                f"{self.s.telemetry_timeout_s:g} s)")
+                    break
         a = m.ages.get("load")
         if a is not None and a > self.s.telemetry_timeout_s:
-            return (f"load tracker: data lost ({_age(a)} old, limit "
-                    f"{self.s.telemetry_timeout_s:g} s)")
-        return None
+            lost.append(f"load tracker: data lost ({_age(a)} old, limit "
+                        f"{self.s.telemetry_timeout_s:g} s)")
+        return "; ".join(lost) if lost else None
 
     def check_offboard(self, link: GroundLink, since: float) -> str | None:
         """A vehicle whose heartbeat, newer than ``since``, shows it out of OFFBOARD."""

@@ -65,9 +65,27 @@ def apply(plant: object, sp: Setpoints, ideal_thrust: bool) -> None:
             plant.set_rate_setpoint(i, sp.body_rates[i], float(sp.thrust_normalized[i]))
 
 
+def _one_cycle(plant: object, cycle: ControlCycle, ideal_thrust: bool, steps: int) -> str | None:
+    """Measure, control, apply, advance; the abort reason or None."""
+    try:
+        result = cycle.step(measure(plant))
+    except ValueError as exc:  # e.g. the reference left the flat map's domain
+        return f"controller: {' '.join(str(exc).split())}"
+    if result.abort is not None:
+        return result.abort
+    apply(plant, result.setpoints, ideal_thrust)
+    try:
+        plant.advance(steps)
+    except SlackCableError as exc:
+        return str(exc)
+    except NonFiniteStateError as exc:
+        return f"simulation diverged: {exc}"
+    return None
+
+
 def run_closed_loop(plant: object, cycle: ControlCycle, settings: LoopSettings, clock: Clock,
                     progress: Callable[[float], None] | None = None) -> SimResult:
-    """Run until ``duration_s`` or an abort (slack cable, a broken limit)."""
+    """Run until ``duration_s`` or an abort (slack cable, a broken limit, Ctrl-C)."""
     dt = plant.physics.dt
     steps = int(round(1.0 / (settings.control_rate_hz * dt)))
     if steps < 1 or abs(steps * dt * settings.control_rate_hz - 1.0) > 1e-9:
@@ -76,26 +94,15 @@ def run_closed_loop(plant: object, cycle: ControlCycle, settings: LoopSettings, 
     start = clock.now()
     abort: str | None = None
     done = 0
-    for _ in range(n_cycles):
-        try:
-            result = cycle.step(measure(plant))
-        except ValueError as exc:  # e.g. the reference left the flat map's domain
-            abort = f"controller: {' '.join(str(exc).split())}"
-            break
-        if result.abort is not None:
-            abort = result.abort
-            break
-        apply(plant, result.setpoints, settings.ideal_thrust)
-        try:
-            plant.advance(steps)
-        except SlackCableError as exc:
-            abort = str(exc)
-            break
-        except NonFiniteStateError as exc:
-            abort = f"simulation diverged: {exc}"
-            break
-        done += 1
-        if progress is not None:
-            progress(plant.time)
+    try:
+        for _ in range(n_cycles):
+            abort = _one_cycle(plant, cycle, settings.ideal_thrust, steps)
+            if abort is not None:
+                break
+            done += 1
+            if progress is not None:
+                progress(plant.time)
+    except KeyboardInterrupt:  # keep what ran: the caller writes metrics and exits 1
+        abort = f"interrupted at t = {plant.time:.2f} s"
     return SimResult(completed=abort is None, abort_reason=abort, sim_seconds=plant.time,
                      wall_seconds=clock.now() - start, cycles=done)
