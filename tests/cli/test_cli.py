@@ -139,3 +139,25 @@ def test_unwritable_output_directory_is_invalid(tmp_path: Path, capsys) -> None:
     assert main(["sim", str(IDEAL), "--duration", "1", "--out", str(blocker / "run")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "output directory" in err
+
+
+def test_ctrl_c_keeps_the_partial_run(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "gcs", "sim", str(CIRCLE), "--duration", "120",
+                             "--out", str(out), "--no-plots"], cwd=ROOT, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    csv_path = out / "timeseries.csv"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:  # wait until it is flying (rows on disk)
+        if csv_path.exists() and len(csv_path.read_text().splitlines()) > 20:
+            break
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1
+    assert "interrupted" in err and len(err.strip().splitlines()) == 1
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["completed"] is False and 0.0 < metrics["sim_seconds"] < 120.0
