@@ -17,6 +17,16 @@ from .thrust_model import ThrustModel
 
 PX4_AUTOPILOT_COMPID = 1
 DEFAULT_TRACKER_SYSID = 100
+PX4_SITL_GCS_PORT = 14540  # + instance: where PX4 SITL's offboard link sends
+# the bridge's tracker sends to the GCS port of vehicle 0 by default (docs/bridge.md)
+DEFAULT_TRACKER_URL = f"udpin://127.0.0.1:{PX4_SITL_GCS_PORT}"
+
+
+def sitl_vehicle_url(instance: int) -> str:
+    """Loopback listening URL of PX4 SITL instance i's offboard link (14540 + i)."""
+    if not isinstance(instance, int) or instance < 0:
+        raise ValueError(f"instance: must be an integer >= 0, got {instance!r}")
+    return f"udpin://127.0.0.1:{PX4_SITL_GCS_PORT + instance}"
 
 
 def _check_id(name: str, value: int, lo: int = 1) -> None:

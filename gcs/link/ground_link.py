@@ -12,8 +12,6 @@ from __future__ import annotations
 import select
 from collections.abc import Callable, Sequence
 
-import numpy as np
-
 from .channel import Channel, Signing
 from .clock import Clock, UnixClock, WallClock
 from .commands import CommandResult, CommandTiming, PendingCommand
@@ -22,9 +20,9 @@ from .connection import open_transport, parse_url
 from .discovery import DiscoveryReport, LinkError, TrackerReport, VehicleReport
 from .load_tracker import LoadTrackerLink
 from .mav import MAVLinkMessage, mavlink, signing_timestamp
-from .px4_modes import set_mode_params
+from .px4_modes import custom_mode, mode_name, set_mode_params
 from .setpoints import RatesThrust, attitude_target_message, make_rates_thrust
-from .snapshot import Measurements, cable_directions, stale_sources
+from .snapshot import Measurements, build_measurements
 from .vehicle import VehicleLink
 
 FORCE_ARM_MAGIC = 21196  # PX4: param2 of ARM_DISARM that forces it
@@ -319,6 +317,34 @@ class GroundLink:
                 p.queue.abandon(p, now)
         return [p.result for p in pending]  # type: ignore[misc]
 
+    def wait_until(self, cond: Callable[[], bool], timeout_s: float,
+                   while_waiting: Callable[[], None] | None = None,
+                   wait_step_s: float = 0.005) -> bool:
+        """Pump until ``cond()`` holds or ``timeout_s`` passes (on the link clock, and
+        at most ``timeout_s`` of wall time); True if it held."""
+        start, wall_end = self.clock.now(), self.wall.now() + timeout_s
+        while True:
+            self.poll()
+            if cond():
+                return True
+            if while_waiting is not None:
+                while_waiting()
+            if self.clock.now() - start >= timeout_s or self.wall.now() >= wall_end:
+                return cond()
+            self.wait_readable(wait_step_s)
+
+    def wait_mode(self, i: int, mode: str, timeout_s: float,
+                  while_waiting: Callable[[], None] | None = None) -> bool:
+        """Wait until vehicle i's HEARTBEAT shows ``mode`` (an ACK only says it was taken)."""
+        v = self._vehicle(i)
+        want = mode_name(custom_mode(mode))  # canonical name; ValueError if unknown
+        return self.wait_until(lambda: v.mode == want, timeout_s, while_waiting)
+
+    def wait_armed(self, i: int, armed: bool, timeout_s: float,
+                   while_waiting: Callable[[], None] | None = None) -> bool:
+        v = self._vehicle(i)
+        return self.wait_until(lambda: v.armed is armed, timeout_s, while_waiting)
+
     # -- setpoints ----------------------------------------------------------------
     def send_rates_thrust(self, i: int, rates: Sequence[float], thrust: float) -> bool:
         """SET_ATTITUDE_TARGET (type_mask 128): body rates FRD rad/s, normalized thrust
@@ -348,30 +374,7 @@ class GroundLink:
         """Newest sample of every source, vehicle positions in the tracker's frame, cables
         derived, and which sources are older than ``telemetry_timeout_s``."""
         t = self.clock.now() if now is None else now
-        n = len(self.vehicles)
-        quat = np.full((n, 4), np.nan)
-        omega = np.full((n, 3), np.nan)
-        x_Q = np.full((n, 3), np.nan)
-        v_Q = np.full((n, 3), np.nan)
-        ages: dict[str, float] = {}
-        for i, v in enumerate(self.vehicles):
-            tel = v.telemetry
-            if tel.attitude is not None:
-                quat[i], omega[i] = tel.attitude.quat, tel.attitude.omega
-            if tel.position is not None:
-                x_Q[i] = tel.position.x + np.asarray(v.endpoint.local_origin_ned, dtype=float)
-                v_Q[i] = tel.position.v
-            ages[f"{v.name}.attitude"] = tel.attitude_age(t)
-            ages[f"{v.name}.position"] = tel.position_age(t)
-        x_l = v_l = q = dq = None
-        if self.load is not None:
-            ages["load"] = self.load.age(t)
-            if self.load.position is not None:
-                x_l, v_l = self.load.position.x.copy(), self.load.position.v.copy()
-                if np.all(np.isfinite(x_Q)):
-                    q, dq = cable_directions(x_l, v_l, x_Q, v_Q)
-        return Measurements(t, quat, omega, x_Q, v_Q, x_l, v_l, q, dq, ages,
-                            stale_sources(ages, self.config.telemetry_timeout_s))
+        return build_measurements(t, self.vehicles, self.load, self.config.telemetry_timeout_s)
 
     def lost(self, now: float | None = None) -> list[str]:
         """Vehicles (names) whose last HEARTBEAT is older than ``heartbeat_timeout_s``

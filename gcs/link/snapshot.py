@@ -10,10 +10,15 @@ Vehicle positions are moved into the load tracker's frame by each vehicle's
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .load_tracker import LoadTrackerLink
+    from .vehicle import VehicleLink
 
 
 def cable_directions(x_l: np.ndarray, v_l: np.ndarray, x_Q: np.ndarray,
@@ -79,3 +84,32 @@ class Measurements:
 
 def stale_sources(ages: Mapping[str, float], timeout_s: float) -> tuple[str, ...]:
     return tuple(k for k, a in ages.items() if not (a <= timeout_s) or math.isinf(a))
+
+
+def build_measurements(t: float, vehicles: Sequence[VehicleLink], load: LoadTrackerLink | None,
+                       timeout_s: float) -> Measurements:
+    """The newest sample of each source at clock time t, in the tracker's frame."""
+    n = len(vehicles)
+    quat = np.full((n, 4), np.nan)
+    omega = np.full((n, 3), np.nan)
+    x_Q = np.full((n, 3), np.nan)
+    v_Q = np.full((n, 3), np.nan)
+    ages: dict[str, float] = {}
+    for i, v in enumerate(vehicles):
+        tel = v.telemetry
+        if tel.attitude is not None:
+            quat[i], omega[i] = tel.attitude.quat, tel.attitude.omega
+        if tel.position is not None:
+            x_Q[i] = tel.position.x + np.asarray(v.endpoint.local_origin_ned, dtype=float)
+            v_Q[i] = tel.position.v
+        ages[f"{v.name}.attitude"] = tel.attitude_age(t)
+        ages[f"{v.name}.position"] = tel.position_age(t)
+    x_l = v_l = q = dq = None
+    if load is not None:
+        ages["load"] = load.age(t)
+        if load.position is not None:
+            x_l, v_l = load.position.x.copy(), load.position.v.copy()
+            if np.all(np.isfinite(x_Q)):
+                q, dq = cable_directions(x_l, v_l, x_Q, v_Q)
+    return Measurements(t, quat, omega, x_Q, v_Q, x_l, v_l, q, dq, ages,
+                        stale_sources(ages, timeout_s))

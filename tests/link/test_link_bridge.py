@@ -82,8 +82,9 @@ def test_bridge_arm_refused_without_stream_then_offboard_flight_starts(two_on_gr
     _pump(link, lambda: False, 0.5, each=stream)  # a fresh offboard keep-alive
     res = link.arm(0, while_waiting=stream)
     assert res.accepted, str(res)
-    assert _pump(link, lambda: link.vehicles[0].armed and link.vehicles[0].mode == "OFFBOARD",
-                 2.5, each=stream)
+    assert link.wait_armed(0, True, 2.5, while_waiting=stream)
+    assert link.wait_mode(0, "offboard", 0.5, while_waiting=stream)
+    assert not link.wait_mode(1, "OFFBOARD", 0.3)  # vehicle 1 stays in AUTO.LOITER
     assert link.vehicles[1].armed is False  # the other vehicle was not touched
 
 

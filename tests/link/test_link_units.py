@@ -29,6 +29,16 @@ def test_parse_network_urls(url: str, kind: str, host: str, port: int) -> None:
     assert (ep.kind, ep.host, ep.port) == (kind, host, port)
 
 
+def test_sitl_default_urls_are_loopback() -> None:
+    from gcs.link.config import DEFAULT_TRACKER_URL, sitl_vehicle_url
+
+    assert sitl_vehicle_url(0) == "udpin://127.0.0.1:14540"
+    assert parse_url(sitl_vehicle_url(3)).port == 14543
+    assert parse_url(DEFAULT_TRACKER_URL).host == "127.0.0.1"
+    with pytest.raises(ValueError, match="^instance"):
+        sitl_vehicle_url(-1)
+
+
 def test_parse_serial_urls() -> None:
     for url in ("/dev/ttyUSB0:921600", "serial:///dev/ttyUSB0:921600"):
         ep = parse_url(url)
