@@ -24,7 +24,7 @@ EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 
 EXIT_CODES_HELP = """exit codes:
   check: 0 feasible, 1 infeasible (first violation printed), 2 invalid mission/arguments
-  sim:   0 completed, 1 aborted (infeasible, slack cable, a limit broken), 2 invalid
+  sim:   0 completed, 1 aborted (infeasible, slack cable, a limit broken, Ctrl-C), 2 invalid
 """ + FLY_EXIT_HELP
 
 
