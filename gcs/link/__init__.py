@@ -10,7 +10,13 @@
 
 from .clock import Clock, ManualClock, UnixClock, WallClock
 from .commands import CommandResult, PendingCommand
-from .config import LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
+from .config import (
+    DEFAULT_TRACKER_URL,
+    LinkConfig,
+    LoadTrackerEndpoint,
+    VehicleEndpoint,
+    sitl_vehicle_url,
+)
 from .connection import Endpoint, parse_url
 from .discovery import DiscoveryReport, LinkError, TrackerReport, VehicleReport
 from .ground_link import GroundLink
@@ -21,8 +27,10 @@ from .statustext import StatusText
 from .thrust_model import ThrustModel
 
 __all__ = [
-    "Clock", "CommandResult", "DiscoveryReport", "Endpoint", "GroundLink", "LinkConfig",
+    "DEFAULT_TRACKER_URL", "Clock", "CommandResult", "DiscoveryReport", "Endpoint", "GroundLink",
+    "LinkConfig",
     "LinkError", "LoadTrackerEndpoint", "ManualClock", "Measurements", "PendingCommand",
     "RatesThrust", "StatusText", "ThrustModel", "TrackerReport", "UnixClock", "VehicleEndpoint",
     "VehicleReport", "WallClock", "cable_directions", "custom_mode", "mode_name", "parse_url",
+    "sitl_vehicle_url",
 ]
