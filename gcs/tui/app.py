@@ -38,7 +38,8 @@ class TuiSettings:
     """paths: mission files/folders (empty: ./mission_configs or the project's);
     runs_dir: where runs are written and looked for; duration_s: override of every
     mission's duration; connect: default connection strings; refresh_s: UI poll
-    period; plots: let sim write its PNG plots; replay: a run directory to open."""
+    period; plots: let sim/fly write their PNG plots; replay: a run directory to
+    open; fly_args: more arguments of ``cooplift fly`` (--realtime, ports)."""
 
     paths: tuple[Path, ...] = ()
     runs_dir: Path = Path("runs")
@@ -47,6 +48,7 @@ class TuiSettings:
     refresh_s: float = 0.25
     plots: bool = True
     replay: Path | None = None
+    fly_args: tuple[str, ...] = ()
     abort: AbortPolicy = field(default_factory=AbortPolicy)
     model: ModelSettings = field(default_factory=ModelSettings)
     plot: PlotSettings = field(default_factory=PlotSettings)
@@ -206,7 +208,7 @@ class CoopliftApp(App):
         request = RunRequest(mode=mode, mission=entry.path,
                              out_dir=self.new_run_dir(entry.name, label),
                              duration_s=self.settings.duration_s, connect=connect,
-                             plots=self.settings.plots)
+                             plots=self.settings.plots, extra_args=self.settings.fly_args)
         flight = FlightProcess(request, WallClock(), self.settings.abort)
         try:
             flight.start()

@@ -60,6 +60,7 @@ class RunRequest:
     duration_s: float | None = None
     connect: tuple[str, ...] = ()
     plots: bool = True
+    extra_args: tuple[str, ...] = ()  # passed through to fly (e.g. --realtime, ports)
 
     def __post_init__(self) -> None:
         if self.mode not in ("sim", "fly"):
@@ -75,12 +76,13 @@ class RunRequest:
         args = [python, "-m", "gcs", self.mode, str(self.mission), "--out", str(self.out_dir)]
         if self.duration_s is not None:
             args += ["--duration", f"{self.duration_s:g}"]
-        if self.mode == "sim":
-            args.append("--quiet")
-            if not self.plots:
-                args.append("--no-plots")
+        args.append("--quiet")
+        if not self.plots:
+            args.append("--no-plots")
         for url in self.connect:
             args += ["--connect", url]
+        if self.mode == "fly":
+            args += list(self.extra_args)
         return args
 
 

@@ -22,6 +22,7 @@ from textual.widgets import Footer, RichLog
 from .model import RunModel
 from .sources import LiveSource, ReplaySource, plot_files
 from .widgets import (
+    Curves,
     LoadPanel,
     PlotSettings,
     ResultPanel,
@@ -75,17 +76,17 @@ class RunScreen(Screen):
         yield StatusLine(id="status")
         yield VehicleTable(id="vehicles")
         yield LoadPanel(id="load")
+        thrust = Curves("commanded thrust (0-1)", tuple(f"thrust_norm_{i}" for i in range(n)),
+                        tuple(f"u{i}" for i in range(n)))
+        tension = Curves("cable tensions (N)", tuple(f"T_{i}" for i in range(n)),
+                         tuple(f"T{i}" for i in range(n)))
         with Horizontal(id="plots"):
-            yield SeriesPlot("load error (m)", ["e_l_norm"], ["|e_l|"], self.plot_settings,
-                             id="plot-error")
+            yield SeriesPlot(Curves("load error (m)", ("e_l_norm",), ("|e_l|",)),
+                             self.plot_settings, id="plot-error")
             if self.view.has_load:
-                yield SeriesPlot("cable tensions (N)", [f"T_{i}" for i in range(n)],
-                                 [f"T{i}" for i in range(n)], self.plot_settings,
-                                 id="plot-tension")
+                yield SeriesPlot(tension, self.plot_settings, fallback=thrust, id="plot-2")
             else:
-                yield SeriesPlot("thrust (0-1)", [f"thrust_norm_{i}" for i in range(n)],
-                                 [f"u{i}" for i in range(n)], self.plot_settings,
-                                 id="plot-thrust")
+                yield SeriesPlot(thrust, self.plot_settings, id="plot-2")
         yield ResultPanel(id="results")
         yield RichLog(id="events", max_lines=500, wrap=True, markup=False)
         yield Footer()

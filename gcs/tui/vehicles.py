@@ -16,6 +16,9 @@ from gcs.link.px4_modes import mode_name
 
 _ARMED = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
 _NOT_A_VEHICLE = (mavlink.MAV_TYPE_GCS, mavlink.MAV_TYPE_ONBOARD_CONTROLLER)
+# Commands that are transport, not operations: MAV_CMD_USER_2 is the embedded
+# bridge's lockstep step (docs/bridge.md, "Lockstep"), one per control cycle.
+QUIET_COMMANDS = frozenset({mavlink.MAV_CMD_USER_2})
 
 
 @dataclass
@@ -94,7 +97,7 @@ class VehicleTracker:
         elif kind == "ATTITUDE" and src in self.vehicles:
             c = math.cos(msg.roll) * math.cos(msg.pitch)
             self.vehicles[src].tilt_deg = math.degrees(math.acos(max(-1.0, min(1.0, c))))
-        elif kind == "COMMAND_ACK":
+        elif kind == "COMMAND_ACK" and msg.command not in QUIET_COMMANDS:
             return f"vehicle {src}: {_cmd_name(msg.command)} {_result_name(msg.result)}"
         elif kind == "STATUSTEXT":
             return f"vehicle {src}: {msg.text.rstrip(chr(0))}"
@@ -103,7 +106,7 @@ class VehicleTracker:
     def _sent(self, kind: str, msg: object) -> str | None:
         if kind == "SET_ATTITUDE_TARGET":
             self._vehicle(msg.target_system).thrust_pct = 100.0 * float(msg.thrust)
-        elif kind == "COMMAND_LONG":
+        elif kind == "COMMAND_LONG" and msg.command not in QUIET_COMMANDS:
             return (f"-> vehicle {msg.target_system}: {_cmd_name(msg.command)} "
                     f"({msg.param1:g}, {msg.param2:g})")
         return None

@@ -55,10 +55,14 @@ class VehicleTable(DataTable):
 class LoadPanel(Static):
     def show(self, model: RunModel) -> None:
         e = [model.value(f"e_l_{a}") for a in "xyz"]
-        tensions = " ".join(fmt(t, ".2f") for t in model.tensions())
+        values = model.tensions()
+        if any(math.isfinite(t) for t in values):
+            tensions = f"tensions [b]{' '.join(fmt(t, '.2f') for t in values)}[/] N"
+        else:
+            tensions = "tensions not measured" if values else ""
         self.update(f"load error [b]{fmt(model.value('e_l_norm'), '.3f')}[/] m "
-                    f"({', '.join(fmt(v, '+.2f') for v in e)})  "
-                    f"tensions [b]{tensions}[/] N  V {fmt(model.value('V_total'), '.3g')}")
+                    f"({', '.join(fmt(v, '+.2f') for v in e)})  {tensions}  "
+                    f"V {fmt(model.value('V_total'), '.3g')}")
 
 
 def _window(t: list[float], ys: list[list[float]], settings: PlotSettings
@@ -74,30 +78,47 @@ def _window(t: list[float], ys: list[list[float]], settings: PlotSettings
     return [t[i] for i in idx], [[y[i] for i in idx] for y in ys]
 
 
-class SeriesPlot(PlotextPlot):
-    """One plot of model series against time."""
+@dataclass(frozen=True)
+class Curves:
+    title: str
+    keys: tuple[str, ...]
+    labels: tuple[str, ...]
 
-    def __init__(self, title: str, keys: list[str], labels: list[str],
-                 settings: PlotSettings, **kwargs: Any) -> None:
+
+class SeriesPlot(PlotextPlot):
+    """One plot of model series against time; ``fallback`` is drawn instead while
+    the main curves have no finite value (tensions that fly does not measure)."""
+
+    def __init__(self, curves: Curves, settings: PlotSettings,
+                 fallback: Curves | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.title_text = title
-        self.keys = keys
-        self.labels = labels
+        self.curves = curves
+        self.fallback = fallback
         self.settings = settings
+        self.shown = curves
+
+    def _pick(self, model: RunModel) -> Curves:
+        if self.fallback is None:
+            return self.curves
+        for key in self.curves.keys:
+            if any(math.isfinite(v) for v in model.series.values.get(key, ())):
+                return self.curves
+        return self.fallback
 
     def draw(self, model: RunModel) -> None:
+        self.shown = c = self._pick(model)
         t = list(model.series.t)
-        ys = [list(model.series.values.get(k, [])) for k in self.keys]
+        ys = [list(model.series.values.get(k, [])) for k in c.keys]
         t, ys = _window(t, ys, self.settings)
         plt = self.plt
         plt.clear_data()
         plt.clear_figure()
-        plt.title(self.title_text)
-        for y, label in zip(ys, self.labels, strict=True):
+        plt.title(c.title)
+        for y, label in zip(ys, c.labels, strict=True):
             pts = [(a, b) for a, b in zip(t, y, strict=False) if math.isfinite(b)]
             if pts:
                 plt.plot([p[0] for p in pts], [p[1] for p in pts],
-                         label=label if len(self.labels) > 1 else None, marker="braille")
+                         label=label if len(c.labels) > 1 else None, marker="braille")
         self.refresh()
 
 

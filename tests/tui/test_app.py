@@ -8,14 +8,18 @@ import json
 import math
 from pathlib import Path
 
-from tui_support import short_mission, wait_until
+import pytest
+from pymavlink.dialects.v20 import common as mavlink
+from tui_support import fly_port_args, short_mission, wait_until
 
+from gcs.link.px4_modes import mode_name
 from gcs.tui import CoopliftApp, TuiSettings
+from gcs.tui.app import available_commands
 from gcs.tui.dialogs import ConfirmScreen, OpenRunScreen
-from gcs.tui.followers import CsvFollower
+from gcs.tui.followers import CsvFollower, TlogFollower
 from gcs.tui.mission_screen import MissionScreen
 from gcs.tui.run_screen import RunScreen
-from gcs.tui.sources import ReplaySettings
+from gcs.tui.sources import ReplaySettings, UnixClock
 from gcs.tui.widgets import LoadPanel, ResultPanel, SeriesPlot, StatusLine, VehicleTable
 
 SIZE = (80, 24)
@@ -164,3 +168,46 @@ async def test_bad_missions_show_as_errors(missions_dir: Path, tmp_path: Path) -
         assert app.run_screen.model.exit_code == 2
         assert "FAILED (exit 2)" in _status(app)
         assert any("a-good.yaml" in e for e in app.run_screen.model.events)
+
+
+async def test_abort_from_the_keyboard_reaches_the_bridge_vehicles(missions_dir: Path,
+                                                                   tmp_path: Path) -> None:
+    if "fly" not in available_commands():
+        pytest.skip("cooplift fly is not in this build")
+    short_mission(missions_dir, 60.0)
+    app = _app(missions_dir, tmp_path, fly_args=fly_port_args(2))
+    async with app.run_test(size=SIZE) as pilot:
+        await _ready(pilot, app)
+        await pilot.press("f")
+        await wait_until(pilot, lambda: app.run_screen is not None
+                         and app.run_screen.model.phase == "FLY", SLOW_S, "the FLY phase")
+        screen, flight = app.run_screen, app.flight
+        vehicles = screen.model.tracker.vehicles
+
+        def flying() -> bool:
+            return (sorted(vehicles) == [1, 2]
+                    and all(v.armed and v.mode == "OFFBOARD" for v in vehicles.values())
+                    and screen.model.rows > 0)
+
+        await wait_until(pilot, flying, SLOW_S, "both vehicles armed in OFFBOARD")
+        rows = screen.query_one(VehicleTable).row_count
+        assert rows == 2
+        pressed_at = UnixClock().now()
+        await pilot.press("a")
+        assert flight.signals_sent == ["SIGINT"]
+        await wait_until(pilot, lambda: screen.finished, SLOW_S, "the aborted flight's end")
+        assert screen.model.exit_code == 1 and "ABORTED" in _status(app)
+        # what the vehicles said after the key press (the flight's own MAVLink log)
+        out = screen.view.out_dir
+        after = [r.msg for r in TlogFollower(out / "flight.tlog").poll()
+                 if r.msg is not None and r.unix_time >= pressed_at]
+        for sysid in (1, 2):
+            acks = [m for m in after if m.get_type() == "COMMAND_ACK"
+                    and m.get_srcSystem() == sysid
+                    and m.command == mavlink.MAV_CMD_DO_SET_MODE
+                    and m.result == mavlink.MAV_RESULT_ACCEPTED]
+            assert acks, f"vehicle {sysid} acknowledged no mode change after the abort"
+            modes = {mode_name(m.custom_mode) for m in after
+                     if m.get_type() == "HEARTBEAT" and m.get_srcSystem() == sysid}
+            assert modes & {"AUTO.LOITER", "AUTO.LAND"}, modes
+        assert any("abort" in e for e in screen.model.events)

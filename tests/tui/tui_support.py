@@ -3,6 +3,7 @@ pilot wait that gives up after a bounded time."""
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -34,3 +35,31 @@ async def wait_until(pilot: object, condition: Callable[[], bool], timeout_s: fl
         if time.monotonic() > deadline:
             raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
         await pilot.pause(0.1)
+
+
+def free_udp_base(count: int, start: int = 20000, stop: int = 60000, step: int = 37) -> int:
+    """A port P with P .. P + count - 1 free for UDP on 127.0.0.1 (checked by binding)."""
+    import socket
+
+    for base in range(start, stop - count, step):
+        socks = []
+        try:
+            for p in range(base, base + count):
+                s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                socks.append(s)
+                s.bind(("127.0.0.1", p))
+        except OSError:
+            continue
+        finally:
+            for s in socks:
+                s.close()
+        return base
+    raise RuntimeError("no free UDP ports")
+
+
+def fly_port_args(n: int) -> tuple[str, ...]:
+    """``cooplift fly`` arguments putting the embedded bridge on free ports (tests run
+    next to others that use the PX4 SITL defaults)."""
+    base = free_udp_base(2 * n + 1, start=int(os.environ.get("TUI_TEST_PORT_BASE", "24000")))
+    return ("--gcs-port-base", str(base), "--port-base", str(base + n),
+            "--mocap-port", str(base + 2 * n))
