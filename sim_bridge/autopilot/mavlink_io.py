@@ -56,7 +56,10 @@ class LinkCodec:
         self._tx.srcComponent = compid
 
     def encode(self, msg: MAVLinkMessage) -> bytes:
-        return msg.pack(self._tx)
+        tx = self._tx
+        data = msg.pack(tx)
+        tx.seq = (tx.seq + 1) & 0xFF  # MAVLink.send would; pack alone does not
+        return data
 
     def decode(self, data: bytes) -> list[MAVLinkMessage]:
         fast = self._decode_setpoint(data)
