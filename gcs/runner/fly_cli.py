@@ -130,7 +130,7 @@ def run_fly(args: argparse.Namespace) -> int:
         print_summary(outcome.metrics, out)
     r = outcome.result
     if r.exit_code != EXIT_OK:
-        _fail(f"{args.mission}: {'link' if r.exit_code == EXIT_LINK else 'aborted'}: "
+        _fail(f"{args.mission}: {'' if r.exit_code == EXIT_LINK else 'aborted: '}"
               f"{r.abort_reason}", r.exit_code)
     return r.exit_code
 

@@ -201,20 +201,16 @@ class FlightRunner:
         return self.result
 
     def _discover(self):  # -> gcs.link.DiscoveryReport
-        """Wait for every vehicle, then for the tracker, then ``link.connect`` (version
-        request). Once the vehicles are heard the pacer runs, because a lockstep bridge
-        moves (and its tracker speaks) only when stepped."""
+        """Wait for every vehicle (and read its AUTOPILOT_VERSION), then for the tracker
+        while the pacer runs: a lockstep bridge's tracker speaks only as time moves."""
         link = self.link
-        end = self.wall.now() + self.plan.connect_timeout_s
-        while self.wall.now() < end:
-            link.poll()
-            if not all(v.found for v in link.vehicles):
-                link.wait_readable(0.01)
-            elif link.load is not None and not link.load.found:
-                self.pacer.end_cycle(link, set())
-            else:
-                break
-        return link.connect(max(end - self.wall.now(), 0.0))
+        w0 = self.wall.now()
+        link.connect(self.plan.connect_timeout_s, wait_for_tracker=False)
+        end = w0 + self.plan.connect_timeout_s
+        while (link.load is not None and not link.load.found and self.wall.now() < end
+               and all(v.found for v in link.vehicles)):
+            self.pacer.end_cycle(link, set())
+        return link.report(self.wall.now() - w0)
 
     def _cycle(self) -> None:
         link = self.link
