@@ -24,6 +24,7 @@ REALTIME, LOCKSTEP = "realtime", "lockstep"
 LOCKSTEP_DISABLE, LOCKSTEP_ENABLE, LOCKSTEP_STEP = 0, 1, 2
 IDLE_HEARTBEAT_S = 1.0
 MAX_WAIT_S = 0.05  # the loop wakes at least this often (stop requests)
+MAX_ERRORS_KEPT = 100
 
 
 @dataclass
@@ -127,7 +128,8 @@ class BridgeRuntime:
                     try:
                         self._deliver(i, link, m)
                     except Exception as exc:  # a bug must not take the vehicles down
-                        self.handler_errors.append(f"{m.get_type()}: {exc!r}")
+                        if len(self.handler_errors) < MAX_ERRORS_KEPT:
+                            self.handler_errors.append(f"{m.get_type()}: {exc!r}")
             self._flush()
 
     def _pace(self) -> float:

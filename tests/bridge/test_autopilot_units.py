@@ -121,6 +121,12 @@ def test_timesync_ping_and_requests_are_answered():
     assert count.count == 0
 
 
+def test_outgoing_frames_are_numbered():
+    codec = LinkCodec(1, 1)
+    msg = M.MAVLink_heartbeat_message(2, 12, 0, 0, 3, 3)
+    assert [codec.encode(msg)[4] for _ in range(258)][-4:] == [254, 255, 0, 1]
+
+
 def test_decode_never_raises_on_garbage():
     codec = LinkCodec(1, 1)
     rng = np.random.default_rng(1)
