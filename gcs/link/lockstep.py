@@ -19,7 +19,8 @@ the end of the step}. One step per round trip:
 The clock is the simulated time the markers report; every link timer (command
 retries, staleness, heartbeats) then runs on simulated time, as the bridge's own
 timers do. A blocking command in lockstep needs steps to time out: pass
-``while_waiting=lockstep.step`` (or the runner's stream-and-step).
+``while_waiting=lockstep.step``, or a function streaming setpoints to every gated
+vehicle (those are ticks: the bridge steps on each round and the clock follows).
 """
 
 from __future__ import annotations
@@ -101,6 +102,9 @@ class Lockstep:
                 and msg.result == mavlink.MAV_RESULT_ACCEPTED):
             self._markers[v.index] += 1
             self._marker_t[v.index] = msg.result_param2 / 1000.0
+            # the bridge has run the step: the clock follows at once, also for steps the
+            # ticks of a streaming ``while_waiting`` caused outside ``step()``
+            self.clock.advance_to(self._marker_t[v.index])
             return True
         return False
 

@@ -65,6 +65,14 @@ def test_offboard_loss_failsafe_after_exactly_com_of_loss_t_of_simulated_time(
     assert link.connect(timeout_s=5.0).ok
     assert link.set_mode(0, "OFFBOARD").accepted
 
+    def stream() -> None:  # setpoints to both vehicles are the ticks of a step
+        link.send_rates_thrust(0, (0.0, 0.0, 0.0), 0.3)
+        link.send_rates_thrust(1, (0.0, 0.0, 0.0), 0.0)
+
+    t0 = clock.now()
+    assert link.wait_until(lambda: clock.now() >= t0 + 0.3, 5.0, while_waiting=stream)
+    assert link.vehicles[0].heartbeat.system_status == 3  # a fresh stream: ready to arm
+
     def stream_and_step() -> None:
         link.send_rates_thrust(0, (0.0, 0.0, 0.0), 0.55)
         link.send_rates_thrust(1, (0.0, 0.0, 0.0), 0.0)
@@ -86,7 +94,7 @@ def test_offboard_loss_failsafe_after_exactly_com_of_loss_t_of_simulated_time(
     assert failsafe, [s.text for s in link.vehicles[0].texts]
     # COM_OF_LOSS_T = 1.0 s of simulated time (+ at most one 10 ms control tick); a frame
     # is stamped with the step's start (the last marker), so it reads up to one step early
-    assert 0.99 <= failsafe[0].t - t_last <= 1.01 + 1e-9, failsafe[0].t - t_last
+    assert 0.99 - 1e-9 <= failsafe[0].t - t_last <= 1.01 + 1e-9, failsafe[0].t - t_last
     assert link.vehicles[0].mode == "POSCTL"
     assert time.monotonic() - wall0 < 10.0
 
