@@ -38,7 +38,7 @@ class Replay:
 
 
 def run_replay(path: str | Path, px4_sysid: int = 1, ready_delay_s: float = 4.42,
-               track: bool = True, resolution_s: float = 0.005) -> Replay:
+               track: bool = True, resolution_s: float = 0.01) -> Replay:
     records = read_tlog(path)
     px4 = [(r.t, r.msg) for r in records
            if r.msg is not None and r.msg.get_srcSystem() == px4_sysid]
