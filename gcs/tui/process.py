@@ -34,11 +34,14 @@ class AbortPolicy:
     the bound after which it escalates regardless, and the least interval between
     two forced steps (a double key press must not hard-exit a landing)."""
 
-    repeat_after_s: float = 3.0  # second SIGINT
-    term_after_s: float = 6.0  # SIGTERM to the process group
-    kill_after_s: float = 9.0  # SIGKILL to the process group
+    repeat_after_s: float = 5.0  # second SIGINT
+    term_after_s: float = 10.0  # SIGTERM to the process group
+    kill_after_s: float = 15.0  # SIGKILL to the process group
     give_up_s: float = 120.0
     force_interval_s: float = 2.0
+    # Once the flight reports its end (phase DONE) it is only writing metrics and
+    # plots: silence is then expected for this long before the first step.
+    finishing_quiet_s: float = 60.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.repeat_after_s < self.term_after_s < self.kill_after_s:
@@ -99,6 +102,7 @@ class FlightProcess:
         self.abort_started: float | None = None
         self.last_progress: float | None = None
         self.last_signal: float | None = None
+        self.finishing = False  # the flight said it is done (only outputs left)
         self.signals_sent: list[str] = []
         self._logs: list[IO[bytes]] = []
 
@@ -157,6 +161,10 @@ class FlightProcess:
         """The flight wrote something: it is alive (its abort is under way)."""
         self.last_progress = self.clock.now()
 
+    def note_finishing(self) -> None:
+        """The flight reported its end: quiet is expected while it writes outputs."""
+        self.finishing = True
+
     def abort(self) -> None:
         """Ask the flight to abort (SIGINT). Called again while aborting: force the
         next escalation step, if ``force_interval_s`` has passed since the last."""
@@ -184,6 +192,8 @@ class FlightProcess:
             thresholds = (p.repeat_after_s, p.term_after_s - p.repeat_after_s,
                           p.kill_after_s - p.term_after_s)
             k = len(self.signals_sent)
+            if k == 1 and self.finishing:
+                thresholds = (max(p.finishing_quiet_s, p.repeat_after_s), *thresholds[1:])
             overdue = now - self.abort_started >= p.give_up_s
             if k <= len(thresholds) and (quiet >= thresholds[k - 1] or overdue
                                          and now - self.last_signal >= thresholds[k - 1]):

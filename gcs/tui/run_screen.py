@@ -129,7 +129,8 @@ class RunScreen(Screen):
             self.query_one(StatusLine).update(status)
         except NoMatches:
             return
-        now = self.source.now()
+        # once over, the links as they were at the last frame, not ageing forever
+        now = self.source.now() if not self.finished else m.last_tlog_time
         self.query_one(VehicleTable).show(m.vehicle_rows(now), self.view.stale_after_s)
         log = self.query_one(RichLog)
         for line in m.take_new_events():

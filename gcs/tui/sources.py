@@ -24,6 +24,8 @@ from .process import EXIT_MEANING, FlightProcess
 TIMESERIES, EVENTS, TLOG, METRICS = "timeseries.csv", "events.jsonl", "flight.tlog", "metrics.json"
 RUN_FILES = (TIMESERIES, EVENTS, TLOG, METRICS)
 _TENSION_COL = re.compile(r"^T_(\d+)$")
+# The lifecycle's last phase (gcs.runner.lifecycle.Phase.DONE): only outputs follow.
+FINAL_PHASES = ("DONE",)
 
 
 class UnixClock:
@@ -95,6 +97,8 @@ class LiveSource:
         changed = self._drain()
         if changed:
             self.process.note_progress()
+        if self.model.phase in FINAL_PHASES:
+            self.process.note_finishing()
         if code is not None:
             self._drain()
             self.finished = True

@@ -29,13 +29,15 @@ class VehicleStatus:
     mode: str = "?"
     armed: bool | None = None
     last_heartbeat: float = math.nan  # Unix s (tlog stamp)
+    last_seen: float = math.nan  # Unix s of its newest frame of any kind
     battery_pct: float = math.nan
     battery_v: float = math.nan
     thrust_pct: float = math.nan
     tilt_deg: float = math.nan
 
     def link_age(self, now: float) -> float:
-        return now - self.last_heartbeat
+        """Seconds since anything came from the vehicle (heartbeats are only 1 Hz)."""
+        return now - self.last_seen
 
 
 def _cmd_name(command: int) -> str:
@@ -75,12 +77,14 @@ class VehicleTracker:
         src = msg.get_srcSystem()
         if src == self.ground_sysid:
             return self._sent(kind, msg)
+        if src in self.vehicles:
+            self.vehicles[src].last_seen = unix_time
         if kind == "HEARTBEAT":
             if msg.type in _NOT_A_VEHICLE or msg.autopilot == mavlink.MAV_AUTOPILOT_INVALID:
                 return None
             v = self._vehicle(src)
             was_armed = v.armed
-            v.last_heartbeat = unix_time
+            v.last_heartbeat = v.last_seen = unix_time
             v.mode = mode_name(msg.custom_mode)
             v.armed = bool(msg.base_mode & _ARMED)
             if was_armed is not None and was_armed != v.armed:
@@ -106,6 +110,9 @@ class VehicleTracker:
     def _sent(self, kind: str, msg: object) -> str | None:
         if kind == "SET_ATTITUDE_TARGET":
             self._vehicle(msg.target_system).thrust_pct = 100.0 * float(msg.thrust)
+        elif kind == "COMMAND_LONG" and msg.command == mavlink.MAV_CMD_DO_SET_MODE:
+            mode = mode_name(int(msg.param2) << 16 | int(msg.param3) << 24)
+            return f"-> vehicle {msg.target_system}: DO_SET_MODE {mode}"
         elif kind == "COMMAND_LONG" and msg.command not in QUIET_COMMANDS:
             return (f"-> vehicle {msg.target_system}: {_cmd_name(msg.command)} "
                     f"({msg.param1:g}, {msg.param2:g})")

@@ -131,7 +131,7 @@ def results_text(model: RunModel, out_dir: Path, plots: list[Path]) -> str:
     keys = [("final_load_error_m", "final error", ".3f", " m"),
             ("mean_load_error_m", "mean", ".3f", " m"),
             ("max_load_error_m", "max", ".3f", " m"),
-            ("convergence_time_s", "converged at", ".2f", " s"),
+            ("convergence_time_s", "converged", ".2f", " s"),
             ("min_tension_n", "min tension", ".2f", " N"),
             ("max_thrust_n", "max thrust", ".2f", " N"),
             ("max_tilt_deg", "max tilt", ".1f", "°")]
@@ -143,7 +143,7 @@ def results_text(model: RunModel, out_dir: Path, plots: list[Path]) -> str:
         if value is None:
             text = "never" if key == "convergence_time_s" else "-"
         else:
-            text = fmt(float(value), spec, unit)
+            text = ("at " if key == "convergence_time_s" else "") + fmt(float(value), spec, unit)
         parts.append(f"{label} {text}")
     lines = ["[b]results[/] " + (", ".join(parts) if parts else "no metrics.json")]
     if m.get("abort_reason"):

@@ -123,3 +123,19 @@ def test_pressing_abort_again_forces_the_next_step(tmp_path: Path) -> None:
     assert proc.signals_sent == ["SIGINT", "SIGINT", "SIGTERM"]
     _wait(lambda: proc.poll() is not None)
     assert proc.poll() == -15
+
+
+def test_a_finished_flight_may_write_its_outputs_quietly(tmp_path: Path) -> None:
+    clock = ManualClock()
+    policy = AbortPolicy(repeat_after_s=1.0, term_after_s=2.0, kill_after_s=3.0,
+                         finishing_quiet_s=5.0)
+    proc, _marker = _started_stubborn(tmp_path, clock, policy)
+    proc.abort()
+    proc.note_finishing()  # its events said DONE: metrics and plots are being written
+    clock.advance(4.0)
+    proc.poll()
+    assert proc.signals_sent == ["SIGINT"]
+    clock.advance(1.5)  # silent longer than finishing_quiet_s: hung after all
+    proc.poll()
+    assert proc.signals_sent == ["SIGINT", "SIGINT"]
+    proc.kill()

@@ -37,6 +37,7 @@ def test_tracker_folds_telemetry_and_sent_setpoints() -> None:
     assert math.isclose(v.link_age(101.0), 0.5)
     roll, pitch = 0.3, -0.4
     tr.feed(100.6, _msg(1, mavlink.MAVLink_attitude_message(0, roll, pitch, 1.0, 0, 0, 0)))
+    assert math.isclose(v.link_age(101.0), 0.4)  # any frame counts, not only heartbeats
     assert math.isclose(v.tilt_deg, math.degrees(math.acos(math.cos(roll) * math.cos(pitch))),
                         rel_tol=1e-5)
     sys_status = mavlink.MAVLink_sys_status_message(0, 0, 0, 0, 15800, -1, 73, 0, 0, 0, 0, 0, 0)
@@ -48,6 +49,12 @@ def test_tracker_folds_telemetry_and_sent_setpoints() -> None:
     cmd = mavlink.MAVLink_command_long_message(1, 1, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0,
                                                0, 0, 0, 0, 0, 0, 0)
     assert tr.feed(100.9, _msg(GCS, cmd)) == "-> vehicle 1: COMPONENT_ARM_DISARM (0, 0)"
+    set_mode = mavlink.MAVLink_command_long_message(1, 1, mavlink.MAV_CMD_DO_SET_MODE, 0,
+                                                    1, 4, 3, 0, 0, 0, 0)
+    assert tr.feed(100.9, _msg(GCS, set_mode)) == "-> vehicle 1: DO_SET_MODE AUTO.LOITER"
+    step = mavlink.MAVLink_command_long_message(1, 1, mavlink.MAV_CMD_USER_2, 0,
+                                                0, 0, 0, 0, 0, 0, 0)
+    assert tr.feed(100.9, _msg(GCS, step)) is None  # the bridge's lockstep: not an event
     ack = mavlink.MAVLink_command_ack_message(mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
                                               mavlink.MAV_RESULT_ACCEPTED)
     assert tr.feed(101.0, _msg(1, ack)) == "vehicle 1: COMPONENT_ARM_DISARM ACCEPTED"
