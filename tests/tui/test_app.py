@@ -10,12 +10,13 @@ from pathlib import Path
 
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
-from tui_support import fly_port_args, short_mission, wait_until
+from textual.widgets import Input
+from tui_support import fly_port_args, free_udp_base, short_mission, wait_until
 
 from gcs.link.px4_modes import mode_name
 from gcs.tui import CoopliftApp, TuiSettings
 from gcs.tui.app import available_commands
-from gcs.tui.dialogs import ConfirmScreen, OpenRunScreen
+from gcs.tui.dialogs import ConfirmScreen, ConnectScreen, OpenRunScreen
 from gcs.tui.followers import CsvFollower, TlogFollower
 from gcs.tui.mission_screen import MissionScreen
 from gcs.tui.run_screen import RunScreen
@@ -211,3 +212,36 @@ async def test_abort_from_the_keyboard_reaches_the_bridge_vehicles(missions_dir:
                      if m.get_type() == "HEARTBEAT" and m.get_srcSystem() == sysid}
             assert modes & {"AUTO.LOITER", "AUTO.LAND"}, modes
         assert any("abort" in e for e in screen.model.events)
+
+
+async def test_connection_strings_need_a_confirmation(missions_dir: Path,
+                                                      tmp_path: Path) -> None:
+    if "fly" not in available_commands():
+        pytest.skip("cooplift fly is not in this build")
+    short_mission(missions_dir, 3.0)
+    base = free_udp_base(2)
+    urls = (f"udpin://127.0.0.1:{base}", f"udpin://127.0.0.1:{base + 1}")  # nobody there
+    app = _app(missions_dir, tmp_path, connect=urls, fly_args=("--connect-timeout", "1"))
+    async with app.run_test(size=SIZE) as pilot:
+        await _ready(pilot, app)
+        await pilot.press("c")
+        await wait_until(pilot, lambda: isinstance(app.screen, ConnectScreen), 5, "urls")
+        assert app.screen.query_one(Input).value == " ".join(urls)
+        await pilot.press("enter")
+        await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")
+        body = str(app.screen.query_one("#dialog-body").content)
+        assert "2 real vehicle(s)" in body and all(u in body for u in urls)
+        await pilot.press("enter")  # the focus is on cancel: Enter alone never arms
+        await wait_until(pilot, lambda: isinstance(app.screen, MissionScreen), 5, "cancelled")
+        assert app.flight is None
+        await pilot.press("c")
+        await wait_until(pilot, lambda: isinstance(app.screen, ConnectScreen), 5, "urls")
+        await pilot.press("enter")
+        await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")
+        await pilot.press("y")
+        await wait_until(pilot, lambda: app.run_screen is not None, 5, "launch")
+        screen = app.run_screen
+        assert screen.source.process.argv.count("--connect") == 2
+        await wait_until(pilot, lambda: screen.finished, SLOW_S, "the link failure")
+        assert screen.model.exit_code == 3 and "FAILED (exit 3)" in _status(app)
+        assert any("link failure" in e for e in screen.model.events)
