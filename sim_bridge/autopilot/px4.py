@@ -41,6 +41,7 @@ POSITION_MODES = frozenset({Mode.AUTO_LOITER, Mode.AUTO_MISSION, Mode.POSCTL, Mo
                             Mode.AUTO_DESCEND, Mode.AUTO_RTL, Mode.AUTO_TAKEOFF})
 SINK_MODES = flight.SINK_MODES
 LAND_MODES = flight.LAND_MODES
+IDENTITY_Q = np.array([1.0, 0.0, 0.0, 0.0])
 
 
 @dataclass
@@ -179,8 +180,9 @@ class EmulatedPX4:
         r, p, y, t = msg.body_roll_rate, msg.body_pitch_rate, msg.body_yaw_rate, msg.thrust
         if not (math.isfinite(r) and math.isfinite(p) and math.isfinite(y) and math.isfinite(t)):
             return
-        q = msg.q
-        qn = math.sqrt(sum(c * c for c in q)) if all(math.isfinite(c) for c in q) else 0.0
+        q0, q1, q2, q3 = msg.q
+        qn2 = q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3  # not finite if any component is not
+        qn = math.sqrt(qn2) if math.isfinite(qn2) else 0.0
         if attitude_used and not qn > 0.5:
             return
         # PX4 v1.16 used the thrust field (thrust_body ignored) and gave zero thrust
@@ -188,7 +190,7 @@ class EmulatedPX4:
         thrust = 0.0 if mask & THROTTLE_IGNORE else min(max(t, 0.0), 1.0)
         if mask & YAW_RATE_IGNORE and not mask & ROLL_RATE_IGNORE:
             y = 0.0
-        q = np.array(q) / qn if qn > 0.5 else np.array([1.0, 0.0, 0.0, 0.0])
+        q = np.array((q0 / qn, q1 / qn, q2 / qn, q3 / qn)) if qn > 0.5 else IDENTITY_Q
         self.setpoint = OffboardSetpoint(now, mask, q, np.array([r, p, y]), thrust)
         self.last_keepalive = now
         if self.mode is Mode.OFFBOARD and self.armed:
