@@ -1,0 +1,38 @@
+# Beyond the paper (its section 5.3): three quadrotors carry the 0.5 kg load
+# around the paper's circle, cables at beta = 0.6 rad from the total-tension
+# direction and 120 deg apart in azimuth (eq. 22), full controller through the
+# emulated PX4 rate loop. Otherwise as paper-circle.yaml.
+name: three-quad-circle
+description: Three-quad cooperative circle, full controller (paper section 5.3)
+vehicles:
+  - {name: quad1, airframe: x500, cable_length: 1.0, yaw: 0.0}
+  - {name: quad2, airframe: x500, cable_length: 1.0, yaw: 0.0}
+  - {name: quad3, airframe: x500, cable_length: 1.0, yaw: 0.0}
+load: point-mass-500g
+controller:
+  kind: cooperative
+  gains: {k_x: 1.5, k_v: 2.0, k_q: 12.0, k_w: 7.0, k_Q: 25.0}  # docs/reproduction.md
+schedule:
+  beta: [0.6, 0.6, 0.6]  # rad
+  azimuth: [0.0, 2.0943951023931953, 4.1887902047863905]  # rad, 120 deg apart
+trajectory:
+  kind: circle          # x_ld = c + [A sin(w t), A cos(w t), 0]
+  center: [0.0, 0.0, -4.0]
+  radius: 2.0           # m, A
+  omega: 1.5707963267948966  # rad/s, pi/2
+duration_s: 30.0
+initial:
+  offset: [3.0, -2.0, 2.0]  # m, NED, from x_ld(0)
+safety:
+  max_tilt_deg: 60.0
+  min_tension_n: 0.5
+  max_thrust_n: 32.0    # N per vehicle, 4 x 8 N
+  geofence: {min: [-20.0, -20.0, -20.0], max: [20.0, 20.0, 0.0]}
+simulation:
+  physics_rate_hz: 1000.0
+  control_rate_hz: 100.0
+  seed: 0
+  wind_velocity: [0.0, 0.0, 0.0]
+end: {action: hold}
+monitor: {telemetry_timeout_s: 0.5, max_load_error_m: 6.0, saturation_time_s: 1.0}
+abort: {action: land}
