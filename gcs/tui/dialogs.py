@@ -85,8 +85,10 @@ class ConnectScreen(ModalScreen[list[str] | None]):
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         urls = event.value.split()
-        if not urls:
-            self.query_one("#connect-error", Label).update("[red]no connection string[/]")
+        if len(urls) != self.n:
+            self.query_one("#connect-error", Label).update(
+                f"[red]expected {self.n} connection string(s), one per vehicle in mission "
+                f"order, got {len(urls)}[/]")
             return
         self.dismiss(urls)
 

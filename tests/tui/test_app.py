@@ -226,7 +226,14 @@ async def test_connection_strings_need_a_confirmation(missions_dir: Path,
         await _ready(pilot, app)
         await pilot.press("c")
         await wait_until(pilot, lambda: isinstance(app.screen, ConnectScreen), 5, "urls")
-        assert app.screen.query_one(Input).value == " ".join(urls)
+        field = app.screen.query_one(Input)
+        assert field.value == " ".join(urls)
+        field.value = urls[0]  # one string for two vehicles: refused in the dialog
+        await pilot.press("enter")
+        assert isinstance(app.screen, ConnectScreen)
+        assert "expected 2 connection string(s)" in str(
+            app.screen.query_one("#connect-error").content)
+        field.value = " ".join(urls)
         await pilot.press("enter")
         await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")
         body = str(app.screen.query_one("#dialog-body").content)
