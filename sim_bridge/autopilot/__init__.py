@@ -1,0 +1,1 @@
+"""Emulated PX4 autopilots: offboard rules, modes, failsafes, rate loop."""
