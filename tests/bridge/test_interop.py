@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pexpect
@@ -39,35 +40,40 @@ def test_mavsdk_discovers_arms_and_flies_offboard_rates(start_bridge):
     assert out["sinking_vdown"] > out["after"]["vdown"]  # thrust 0.3: the climb stops
 
 
-def _mavproxy(port: int, sysid: int) -> pexpect.spawn:
-    cmd = (f"{VENV_BIN / 'mavproxy.py'} --master=udpin:127.0.0.1:{port} --source-system=250 "
-           f"--target-system={sysid} --nowait --default-modules=cmdlong,arm")
-    env = {"PATH": f"{VENV_BIN}:/usr/bin:/bin", "HOME": "/tmp", "TERM": "dumb"}
-    return pexpect.spawn(cmd, encoding="utf-8", timeout=15, env=env)
+def two_ground_with_gcs_links(base, remote):
+    """Both vehicles also on a GCS link to one shared port, as PX4 SITL's 18570+i -> 14550."""
+    s = two_ground(base, remote)
+    aps = tuple(replace(a, gcs_port=base + 10 + i, gcs_remote_port=remote + 10)
+                for i, a in enumerate(s.config.autopilots))
+    s.config = replace(s.config, autopilots=aps)
+    return s
 
 
 def test_mavproxy_sees_both_vehicles_switches_mode_and_arms(start_bridge):
-    bridge, gcs, setup = start_bridge(two_ground, mode="realtime")
-    gcs.close()
-    children = []
+    bridge, gcs, setup = start_bridge(two_ground_with_gcs_links, mode="realtime")
+    port = setup.config.autopilots[0].gcs_remote_port
+    cmd = (f"{VENV_BIN / 'mavproxy.py'} --master=udpin:127.0.0.1:{port} --source-system=250 "
+           "--nowait --default-modules=cmdlong,arm")
+    env = {"PATH": f"{VENV_BIN}:/usr/bin:/bin", "HOME": "/tmp", "TERM": "dumb"}
+    child = pexpect.spawn(cmd, encoding="utf-8", timeout=15, env=env)
     try:
-        for cfg in setup.config.autopilots:
-            child = _mavproxy(cfg.remote_port, cfg.sysid)
-            children.append(child)
-            child.expect(r"Detected vehicle \d+:1 on link 0")
-            child.expect("AUTO.LOITER|LOITER")
-        child = children[0]
+        child.expect("Detected vehicle 1:1")
+        child.expect("Detected vehicle 2:1")
+        child.sendline("vehicle 2")
+        child.expect("Set vehicle 2")
         # `mode NAME` fails inside pymavlink 2.4.50 for PX4; this works against real PX4
         child.sendline("long DO_SET_MODE 1 3 0")
-        child.expect("POSCTL")
+        child.expect("Mode POSCTL")
         child.sendline("arm throttle")
         child.expect("ARMED")
-        ap = bridge.engine.autopilots[0]
-        assert ap.armed and ap.mode.name == "POSCTL"
-        assert not bridge.engine.autopilots[1].armed
-        children[1].sendline("long DO_SET_MODE 1 4 6")
-        children[1].expect("LAND")
+        ap1, ap2 = bridge.engine.autopilots
+        assert ap2.armed and ap2.mode.name == "POSCTL"
+        assert not ap1.armed and ap1.mode.name == "AUTO_LOITER"
+        child.sendline("vehicle 1")
+        child.expect("Set vehicle 1")
+        child.sendline("long DO_SET_MODE 1 4 6")
+        child.expect("LAND")
+        assert ap1.mode.name == "AUTO_LAND"
     finally:
-        for child in children:
-            child.sendline("exit")
-            child.close(force=True)
+        child.sendline("exit")
+        child.close(force=True)
