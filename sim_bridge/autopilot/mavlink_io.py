@@ -51,6 +51,10 @@ class LinkCodec:
             configure_signing(self._tx, signing, sign_outgoing=True)
             configure_signing(self._rx, signing, sign_outgoing=False)
 
+    @property
+    def source(self) -> tuple[int, int]:
+        return self._tx.srcSystem, self._tx.srcComponent
+
     def set_source(self, sysid: int, compid: int) -> None:
         self._tx.srcSystem = sysid
         self._tx.srcComponent = compid

@@ -215,6 +215,8 @@ class BridgeRuntime:
         for i, ap in enumerate(self.engine.autopilots):
             for link, ep in enumerate(self.endpoints.vehicles[i]):
                 msgs = ap.take_outbox(link)
+                if msgs and ep.codec.source != (ap.sysid, ap.compid):
+                    ep.codec.set_source(ap.sysid, ap.compid)  # MAV_SYS_ID was set
                 if record:
                     for m in msgs:
                         t_ms = getattr(m, "time_boot_ms", None)

@@ -230,3 +230,16 @@ def test_takeoff_from_the_ground_then_hold(start_bridge):
     assert "Takeoff detected\t" in texts(got)
     assert last(got, "HEARTBEAT").custom_mode == LOITER
     assert last(got, "LOCAL_POSITION_NED").z == pytest.approx(-2.5, abs=0.3)
+
+
+def test_mav_sys_id_takes_effect(start_bridge):
+    bridge, gcs, _ = start_bridge(ground)
+    got = []
+    gcs.send(0, M.MAVLink_param_set_message(1, 1, b"MAV_SYS_ID", float_to_wire(7, 6), 6))
+    gcs.run_steps(2, [7], sink=got)  # at once: the step commands go to the new id
+    got.clear()
+    gcs.command(0, 1, M.MAV_CMD_REQUEST_MESSAGE, 148)  # the old id: silence
+    gcs.command(0, 7, M.MAV_CMD_REQUEST_MESSAGE, 148)
+    gcs.run_steps(110, [7], sink=got)
+    assert [(a.get_srcSystem(), a.result) for a in acks(got)] == [(7, 0)]
+    assert {m.get_srcSystem() for _, m in got if m.get_type() == "HEARTBEAT"} == {7}
