@@ -129,6 +129,7 @@ class LinkConfig:
     tlog_path: str | Path | None = None
     max_datagrams_per_poll: int = 10_000
     tcp_connect_timeout_s: float = 2.0
+    statustext_history: int = 200
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "vehicles", tuple(self.vehicles))
@@ -152,8 +153,10 @@ class LinkConfig:
         if not isinstance(self.command_retries, int) or self.command_retries < 0:
             raise ValueError(f"command_retries: must be an integer >= 0, "
                              f"got {self.command_retries!r}")
-        if not isinstance(self.max_datagrams_per_poll, int) or self.max_datagrams_per_poll < 1:
-            raise ValueError("max_datagrams_per_poll: must be an integer >= 1")
+        for name in ("max_datagrams_per_poll", "statustext_history"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
         for name, hz in self.telemetry_rates_hz.items():
             if f"MAVLINK_MSG_ID_{name}" not in vars(mavlink):
                 raise ValueError(f"telemetry_rates_hz: unknown message {name!r}")

@@ -90,7 +90,8 @@ class GroundLink:
         for i, ep in enumerate(cfg.vehicles):
             ch = self.channels[parse_url(ep.url).key]
             v = VehicleLink(i, cfg.vehicle_name(i), ep, ch, cfg.own_sysid, cfg.own_compid,
-                            self._timing, cfg.statustext_chunk_timeout_s, self.wall)
+                            self._timing, cfg.statustext_chunk_timeout_s, self.wall,
+                            cfg.statustext_history)
             self.vehicles.append(v)
             self._by_channel.setdefault(id(ch), []).append(v)
         if cfg.load_tracker is not None:

@@ -17,8 +17,6 @@ from .setpoints import RatesThrust
 from .statustext import StatusText, StatusTextAssembler
 from .telemetry import VehicleTelemetry
 
-TEXT_HISTORY = 200  # bounded memory for a long flight; the tlog keeps everything
-
 
 @dataclass(frozen=True)
 class AutopilotInfo:
@@ -65,7 +63,7 @@ class VehicleLink:
 
     def __init__(self, index: int, name: str, endpoint: VehicleEndpoint, channel: Channel,
                  own_sysid: int, own_compid: int, timing: CommandTiming,
-                 chunk_timeout_s: float, wall: Clock) -> None:
+                 chunk_timeout_s: float, wall: Clock, text_history: int) -> None:
         self.index = index
         self.name = name
         self.endpoint = endpoint
@@ -77,7 +75,8 @@ class VehicleLink:
         self.heartbeat: HeartbeatState | None = None
         self.autopilot: AutopilotInfo | None = None
         self.telemetry = VehicleTelemetry()
-        self.texts: deque[StatusText] = deque(maxlen=TEXT_HISTORY)
+        # bounded for a long flight; the tlog keeps every text
+        self.texts: deque[StatusText] = deque(maxlen=text_history)
         self._assembler = StatusTextAssembler(chunk_timeout_s)
         self.commands = CommandQueue(name, own_sysid, own_compid, timing, self._send, wall)
         self.message_intervals: dict[int, float] = {}
