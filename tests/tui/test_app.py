@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from pathlib import Path
 
 import pytest
@@ -19,6 +20,7 @@ from gcs.tui.app import available_commands
 from gcs.tui.dialogs import ConfirmScreen, ConnectScreen, OpenRunScreen
 from gcs.tui.followers import CsvFollower, TlogFollower
 from gcs.tui.mission_screen import MissionScreen
+from gcs.tui.process import AbortPolicy
 from gcs.tui.run_screen import RunScreen
 from gcs.tui.sources import ReplaySettings, UnixClock
 from gcs.tui.widgets import LoadPanel, ResultPanel, SeriesPlot, StatusLine, VehicleTable
@@ -252,3 +254,37 @@ async def test_connection_strings_need_a_confirmation(missions_dir: Path,
         await wait_until(pilot, lambda: screen.finished, SLOW_S, "the link failure")
         assert screen.model.exit_code == 3 and "FAILED (exit 3)" in _status(app)
         assert any("link failure" in e for e in screen.model.events)
+
+
+async def test_abort_and_quit_when_the_link_hangs(missions_dir: Path, tmp_path: Path) -> None:
+    """A flight stuck on its link (vehicles that never answer, a long connect
+    timeout) still aborts and the app still quits, well before that timeout."""
+    if "fly" not in available_commands():
+        pytest.skip("cooplift fly is not in this build")
+    short_mission(missions_dir, 3.0)
+    base = free_udp_base(2)
+    urls = (f"udpin://127.0.0.1:{base}", f"udpin://127.0.0.1:{base + 1}")
+    hang_s = 120.0
+    policy = AbortPolicy(repeat_after_s=1.0, term_after_s=2.0, kill_after_s=3.0)
+    app = _app(missions_dir, tmp_path, connect=urls, abort=policy,
+               fly_args=("--connect-timeout", f"{hang_s:g}"))
+    async with app.run_test(size=SIZE) as pilot:
+        await _ready(pilot, app)
+        await pilot.press("c")
+        await wait_until(pilot, lambda: isinstance(app.screen, ConnectScreen), 5, "urls")
+        await pilot.press("enter")
+        await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")
+        await pilot.press("y")
+        await wait_until(pilot, lambda: app.run_screen is not None
+                         and app.run_screen.model.phase == "CONNECT", SLOW_S, "CONNECT")
+        screen, flight = app.run_screen, app.flight
+        started = time.monotonic()
+        await pilot.press("a")
+        await pilot.press("q")  # the UI answers while the flight is stuck
+        await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")
+        await pilot.press("y")
+        await wait_until(pilot, lambda: not flight.running, 30, "the stuck flight to end")
+        assert time.monotonic() - started < hang_s / 4
+        await pilot.pause(0.5)
+    assert flight.signals_sent[0] == "SIGINT" and flight.poll() != 0
+    assert screen.model.exit_code is not None and screen.model.exit_code != 0
