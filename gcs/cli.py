@@ -80,8 +80,10 @@ def _run_check(args: argparse.Namespace) -> int:
     try:
         spec = _load(args)
         report = preflight(spec)
-    except (MissionError, ValueError) as exc:
+    except MissionError as exc:
         return _fail(exc, EXIT_INVALID)
+    except ValueError as exc:  # a view refused a combination the schema let through
+        return _fail(f"{args.mission}: {exc}", EXIT_INVALID)
     if not report.feasible:
         return _fail(f"{args.mission}: infeasible: {report.first_violation}", EXIT_FAILED)
     print(f"{args.mission}: feasible: {report.summary}")
@@ -118,8 +120,10 @@ def _run_sim(args: argparse.Namespace) -> int:
             response=views.response_model(spec),
             flat_model=None if spec.load is None else flat_model(spec, believed=True),
         )
-    except (MissionError, ValueError) as exc:
+    except MissionError as exc:
         return _fail(exc, EXIT_INVALID)
+    except ValueError as exc:  # a view refused a combination the schema let through
+        return _fail(f"{args.mission}: {exc}", EXIT_INVALID)
     if not report.feasible:
         return _fail(f"{args.mission}: infeasible: {report.first_violation}", EXIT_FAILED)
     out_dir = args.out if args.out is not None else Path("runs") / spec.name

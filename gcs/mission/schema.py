@@ -64,7 +64,9 @@ class GainsSpec(Section):
     k_w: PositiveReal = 8.0
     k_Q: PositiveReal = 20.0  # noqa: N815 - the paper's symbol
     k_yaw: PositiveReal = 2.0
-    inner_weight: PositiveReal = 1.0
+    # c of (20)-(21); 1 (the paper's) does not converge with the backstepping law
+    # (docs/controller.md); only reported in V_inner with the cascade law.
+    inner_weight: PositiveReal = 10.0
 
 
 class ControllerSpec(Section):
@@ -79,8 +81,10 @@ class ControllerSpec(Section):
     # thrust relax toward the command), the controller itself (command applied at
     # once), or nobody.
     latency_compensation: Literal["response-model", "controller", "none"] = "response-model"
-    # r*' of the inner loop: differentiated along the model, or the paper's filter.
+    # r*' of the inner loop and q_id', q_id'' of the cable loop: differentiated along
+    # the model, or the paper's filter (analytic r*' needs analytic q_id derivatives).
     r_star_derivative: Literal["analytic", "filtered"] = "analytic"
+    cable_direction_derivative: Literal["analytic", "filtered"] = "analytic"
     filter_time_constant_s: Seconds = 0.02
     inner_loop_law: Literal["cascade", "backstepping"] = "cascade"
 
@@ -192,6 +196,12 @@ class MissionSpec(Section):
     def _consistent(self) -> MissionSpec:
         n = len(self.vehicles)
         kind = self.controller.kind
+        c = self.controller
+        if (kind in ("cooperative", "single-slung-load") and c.r_star_derivative == "analytic"
+                and c.cable_direction_derivative == "filtered"):
+            raise ValueError("controller.r_star_derivative: 'analytic' needs analytic cable "
+                             "derivatives; with cable_direction_derivative 'filtered' use "
+                             "'filtered' here too")
         if self.initial.ground_start and self.load is not None:
             raise ValueError("initial.ground_start: only load-free missions start on the ground")
         if self.load is None:

@@ -202,6 +202,7 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
         prediction_horizon_s=(prediction_horizon(spec)
                               if c.latency_compensation == "controller" else 0.0),
         r_star_derivative=c.r_star_derivative,
+        cable_direction_derivative=c.cable_direction_derivative,
         filter_time_constant_s=c.filter_time_constant_s,
         inner_loop_law=c.inner_loop_law,
         gravity=spec.simulation.gravity,

@@ -104,6 +104,10 @@ BAD = {
                                   "airframe: {profile: x500, motor: {thrust_min_n: 9.0}}, cable"),
                          "motor"),
     "binary": ("\x00\x01", "binary.yaml"),
+    "derivative-combination": (_replace("  kind: cooperative\n",
+                                        "  kind: cooperative\n"
+                                        "  cable_direction_derivative: filtered\n"),
+                               "controller.r_star_derivative"),
 }
 
 
