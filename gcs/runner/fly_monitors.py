@@ -103,14 +103,18 @@ class FlyMonitor:
         return None
 
     # -- cables -------------------------------------------------------------------
-    def check_cables(self, t: float, m: Measurements, desired_tensions: np.ndarray | None
-                     ) -> str | None:
+    def check_cables(self, t: float, m: Measurements, desired_tensions: np.ndarray | None,
+                     names: list[str]) -> str | None:
+        """Slack cables; the length test only on fresh positions (a stale vehicle is the
+        link monitor's business, not a slack cable)."""
         lengths = self.s.cable_lengths
         if lengths is None or m.x_l is None:
             return None
         dist = np.linalg.norm(m.x_l[None, :] - m.x_Q, axis=1)
+        load_fresh = m.ages.get("load", math.inf) <= self.s.gap_s
         for i, (d, ell) in enumerate(zip(dist, lengths, strict=True)):
-            if d < self.s.slack_length_ratio * ell:
+            fresh = load_fresh and m.ages.get(f"{names[i]}.position", math.inf) <= self.s.gap_s
+            if fresh and d < self.s.slack_length_ratio * ell:
                 return (f"cable {i}: slack (vehicle-load distance {d:.3f} m, cable "
                         f"{ell:g} m) at t = {t:.3f} s")
         if desired_tensions is None:

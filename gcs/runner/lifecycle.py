@@ -257,8 +257,9 @@ class FlightRunner:
             return
         reason = res.abort if check else None
         if check and reason is None:
-            reason = self.monitor.check_cables(tau, m, res.output.desired_tensions
-                                               if self.plan.has_load else None)
+            reason = self.monitor.check_cables(
+                tau, m, res.output.desired_tensions if self.plan.has_load else None,
+                [v.name for v in self.link.vehicles])
         if reason is not None:
             self._start_abort(reason)
             return

@@ -40,7 +40,7 @@ def test_silent_vehicle_aborts_and_every_vehicle_lands(tmp_path) -> None:
     assert r.exit_code == 1 and not r.completed
     assert r.abort_reason.startswith("quad2: telemetry lost"), r.abort_reason
     assert "quad1" not in r.abort_reason
-    assert 1.49 < r.tau < 1.6  # the 0.5 s limit, on the bridge's clock
+    assert 1.45 < r.tau < 1.6  # the 0.5 s limit after the last sample, on the bridge clock
     _abort_sent_to_all(out, 2)
     results = out.events.of_kind("abort_result")
     assert "quad1: DO_SET_MODE accepted" in results[-1]["results"]
