@@ -118,3 +118,12 @@ def test_free_flying_vehicles_oscillate_like_fig5b() -> None:
     z = _vehicle_error(free, 1)[settled, 2]
     assert abs(z.mean()) < 0.25 * (z.max() - z.min())
     assert z.max() - z.min() > 0.1
+
+
+@pytest.mark.parametrize("option", [{"r_star_derivative": "filtered"},
+                                    {"inner_loop_law": "backstepping"}],
+                         ids=["paper-filter", "backstepping"])
+def test_controller_options_reach_the_controller(option) -> None:
+    out = run(mission("paper-circle", duration_s=12.0, controller=option))
+    assert out.result.completed, out.result.abort_reason
+    assert out.recorder.column("e_l_norm")[-1] < 0.01
