@@ -123,7 +123,10 @@ def test_free_flying_vehicles_oscillate_like_fig5b() -> None:
 @pytest.mark.parametrize("option", [{"r_star_derivative": "filtered"},
                                     {"inner_loop_law": "backstepping"}],
                          ids=["paper-filter", "backstepping"])
-def test_controller_options_reach_the_controller(option) -> None:
+def test_controller_options_reach_the_controller(option, cooperative_circle) -> None:
     out = run(mission("paper-circle", duration_s=12.0, controller=option))
     assert out.result.completed, out.result.abort_reason
-    assert out.recorder.column("e_l_norm")[-1] < 0.01
+    err = out.recorder.column("e_l_norm")
+    assert err[-1] < 0.01
+    default = cooperative_circle.recorder.column("e_l_norm")[: len(err)]
+    assert np.max(np.abs(err - default)) > 1e-4  # a different law ran
