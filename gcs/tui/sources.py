@@ -133,10 +133,38 @@ def run_shape(run_dir: Path) -> tuple[int, float]:
     return n, (last if math.isfinite(last) else 0.0)
 
 
+@dataclass(frozen=True)
+class Timeline:
+    """How the three clocks of a run map onto its run time (the events' ``t``).
+
+    ``timeseries.csv`` counts mission time, from the engagement (the ``engaged``
+    event) in ``fly``, from 0 in ``sim``; ``flight.tlog`` stamps wall time, which in
+    lockstep runs faster or slower than run time: its span is stretched onto the
+    events' span (both start with the run and end with it)."""
+
+    row_offset: float = 0.0  # run time of mission time 0
+    tlog_start: float = 0.0  # Unix s of the first frame
+    tlog_scale: float = 1.0  # run seconds per tlog (wall) second
+
+    @staticmethod
+    def of(events: list[dict[str, Any]], frames: list[TlogRecord]) -> Timeline:
+        times = [t for t in (event_time(e) for e in events) if t is not None]
+        engaged = next((event_time(e) for e in events if e.get("event") == "engaged"), None)
+        start = frames[0].unix_time if frames else 0.0
+        span = frames[-1].unix_time - start if frames else 0.0
+        scale = max(times) / span if times and span > 0 and max(times) > 0 else 1.0
+        return Timeline(engaged or 0.0, start, scale)
+
+    def tlog_time(self, unix_time: float) -> float:
+        return (unix_time - self.tlog_start) * self.tlog_scale
+
+    def unix_time(self, run_time: float) -> float:
+        return self.tlog_start + run_time / self.tlog_scale
+
+
 class ReplaySource:
     """A past run replayed: rows, events and MAVLink frames are released into the
-    model as the replay clock passes their time (tlog frames by their offset from
-    the first frame)."""
+    model as the replay clock (run time, ``Timeline``) passes their time."""
 
     def __init__(self, model: RunModel, run_dir: Path, clock: Clock,
                  settings: ReplaySettings | None = None) -> None:
@@ -148,18 +176,24 @@ class ReplaySource:
         self._rows = CsvFollower(run_dir / TIMESERIES).poll()
         self._events = JsonlFollower(run_dir / EVENTS).poll()
         self._frames: list[TlogRecord] = TlogFollower(run_dir / TLOG).poll()
-        self._t0_tlog = self._frames[0].unix_time if self._frames else 0.0
-        self._t0 = self._rows[0].get("t", 0.0) if self._rows else 0.0
+        self.timeline = Timeline.of(self._events, self._frames)
         self._i = self._j = self._k = 0
-        self.cursor = self._t0
+        ends = [self._row_time(self._rows[-1])] if self._rows else []
+        ends += [t for t in (event_time(e) for e in self._events) if t is not None]
+        ends += [self.timeline.tlog_time(self._frames[-1].unix_time)] if self._frames else []
+        starts = [self._row_time(self._rows[0])] if self._rows else []
+        self.cursor = min(starts + [0.0])
+        self.end = max(ends + [self.cursor])
         self.paused = False
         self._last_wall = clock.now()
         self.finished = False
-        self.end = max(self._rows[-1].get("t", 0.0) if self._rows else 0.0,
-                       (self._frames[-1].unix_time - self._t0_tlog) if self._frames else 0.0)
+
+    def _row_time(self, row: dict[str, float]) -> float:
+        return row.get("t", 0.0) + self.timeline.row_offset
 
     def now(self) -> float:
-        return self._t0_tlog + (self.cursor - self._t0)
+        """The Unix time of the replay cursor (for the link ages)."""
+        return self.timeline.unix_time(self.cursor)
 
     def toggle_pause(self) -> None:
         self.paused = not self.paused
@@ -175,7 +209,7 @@ class ReplaySource:
             self.cursor += (wall - self._last_wall) * self.speed
         self._last_wall = wall
         changed = False
-        while self._i < len(self._rows) and self._rows[self._i].get("t", 0.0) <= self.cursor:
+        while self._i < len(self._rows) and self._row_time(self._rows[self._i]) <= self.cursor:
             self.model.add_row(self._rows[self._i])
             self._i += 1
             changed = True
@@ -187,12 +221,12 @@ class ReplaySource:
             self._j += 1
             changed = True
         while (self._k < len(self._frames)
-               and self._frames[self._k].unix_time - self._t0_tlog <= self.cursor - self._t0):
+               and self.timeline.tlog_time(self._frames[self._k].unix_time) <= self.cursor):
             rec = self._frames[self._k]
             self.model.add_tlog(rec.unix_time, rec.msg)
             self._k += 1
             changed = True
-        if not self.finished and self.cursor >= self.end and self._i >= len(self._rows):
+        if not self.finished and self.cursor >= self.end:
             self.finished = True
             self.model.metrics = read_metrics(self.run_dir)
             self.model.log(f"replay of {self.run_dir} finished")
