@@ -153,7 +153,7 @@ class FlightRunner:
 
     def _enter(self, phase: Phase, reason: str, **fields: object) -> None:
         self.events.emit(self.now(), "phase", phase=phase.value, previous=self.phase.value,
-                         reason=reason, **fields)
+                         reason=reason, wall_s=round(self.wall.now() - self.w0, 3), **fields)
         if phase is not Phase.DONE:
             self._last_phase = phase
         self.phase = phase
