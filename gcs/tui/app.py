@@ -26,7 +26,15 @@ from .mission_screen import MissionScreen
 from .model import ModelSettings, RunModel
 from .process import AbortPolicy, FlightProcess, RunRequest
 from .run_screen import RunScreen, RunView
-from .sources import LiveSource, ReplaySettings, ReplaySource, past_runs, read_metrics, run_shape
+from .sources import (
+    LiveSource,
+    ReplaySettings,
+    ReplaySource,
+    UnixClock,
+    past_runs,
+    read_metrics,
+    run_shape,
+)
 from .styles import CSS
 from .widgets import PlotSettings
 
@@ -115,14 +123,15 @@ class CoopliftApp(App):
 
     def on_unmount(self) -> None:
         # The UI going away must not leave a flight running unattended.
-        if self.flight is not None and self.flight.running:
-            self.flight.abort()
-            deadline = time.monotonic() + self.settings.abort.kill_after_s
-            while self.flight.running and time.monotonic() < deadline:
-                self.flight.poll()
-                time.sleep(0.05)
-            if self.flight.running:
-                self.flight.kill()
+        flight = self.flight
+        if flight is not None and flight.running:
+            flight.abort()
+            deadline = flight.clock.now() + self.settings.abort.kill_after_s
+            while flight.running and flight.clock.now() < deadline:
+                flight.poll()
+                time.sleep(self.settings.refresh_s)
+            if flight.running:
+                flight.kill()
 
     # --- keys ---------------------------------------------------------------------
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
@@ -196,7 +205,8 @@ class CoopliftApp(App):
             self.push_screen(ConnectScreen(entry.name, entry.spec.n, urls), got_urls)
 
     def new_run_dir(self, name: str, mode: str) -> Path:
-        base = self.settings.runs_dir / f"{name}-{mode}-{time.strftime('%Y%m%d-%H%M%S')}"
+        stamp = time.strftime("%Y%m%d-%H%M%S", time.gmtime(UnixClock().now()))  # UTC
+        base = self.settings.runs_dir / f"{name}-{mode}-{stamp}"
         out, k = base, 1
         while out.exists():
             out, k = Path(f"{base}-{k}"), k + 1
