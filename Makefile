@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/cooplift sim mission_configs/paper-circle.yaml --out runs/demo
+	$(BIN)/cooplift fly mission_configs/paper-circle.yaml --out runs/demo
 
 test: $(STAMP)
 	$(BIN)/ruff check gcs sim_bridge tests bench
