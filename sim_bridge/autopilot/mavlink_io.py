@@ -22,6 +22,7 @@ try:  # pymavlink itself uses fastcrc when it is installed
 except ImportError:  # pragma: no cover
     _mcrf4xx = None
 
+V2_MAGIC = 0xFD
 _SAT = mavlink.MAVLink_set_attitude_target_message
 _SAT_ID = _SAT.id
 _SAT_SIZE = _SAT.unpacker.size
@@ -66,25 +67,40 @@ class LinkCodec:
         return data
 
     def decode(self, data: bytes) -> list[MAVLinkMessage]:
+        """Every valid frame in one datagram (a datagram holds whole frames).
+
+        Like a robust byte-wise parser, it resynchronizes after garbage, but jumps
+        from one candidate start byte to the next instead of feeding bytes one by one;
+        frames failing their length, CRC or signature check are dropped and counted.
+        """
         fast = self._decode_setpoint(data)
         if fast is not None:
             return [fast]
         out: list[MAVLinkMessage] = []
-        try:
-            msgs = self._rx.parse_buffer(data)
-        except Exception:  # pymavlink raises assorted errors on hostile input
-            self.dropped += 1
-            self._rx.buf = bytearray()
-            self._rx.buf_index = 0
-            return out
-        # a datagram holds whole frames: a trailing partial frame is garbage
-        self._rx.buf = bytearray()
-        self._rx.buf_index = 0
-        for m in msgs or ():
-            if m.get_type() == "BAD_DATA":
-                self.dropped += 1
+        i, n = 0, len(data)
+        while i < n:
+            j2, j1 = data.find(b"\xfd", i), data.find(b"\xfe", i)
+            j = j2 if j1 < 0 or 0 <= j2 < j1 else j1
+            if j < 0 or j + 8 > n:
+                break
+            if data[j] == V2_MAGIC:
+                size = 12 + data[j + 1] + (13 if data[j + 2] & 1 else 0)
             else:
-                out.append(m)
+                size = 8 + data[j + 1]
+            if j + size > n:
+                self.dropped += 1
+                i = j + 1
+                continue
+            try:
+                msg = self._rx.decode(bytearray(data[j:j + size]))
+            except Exception:  # bad CRC, signature, length: pymavlink raises MAVError
+                msg = None
+            if msg is None or isinstance(msg, mavlink.MAVLink_unknown):
+                self.dropped += 1  # an unknown id cannot be CRC-checked: dropped, as PX4
+                i = j + 1
+                continue
+            out.append(msg)
+            i = j + size
         return out
 
     def _decode_setpoint(self, data: bytes) -> MAVLinkMessage | None:
