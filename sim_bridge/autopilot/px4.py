@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..physics.rotations import quat_to_matrix
 from . import commands, flight, messages
 from .config import AutopilotConfig
 from .landing import LandDetector
@@ -202,7 +203,6 @@ class EmulatedPX4:
             self._actuate(True, np.zeros(3), 0.0)
             return
         if not sp.type_mask & ATTITUDE_IGNORE:
-            from ..physics.rotations import quat_to_matrix
             rates = self.pos_ctrl.rates_towards(self.sample.quat, quat_to_matrix(sp.q))
         else:
             rates = sp.rates
@@ -238,7 +238,6 @@ class EmulatedPX4:
         self.hold_pos = s.position.copy()
         self.hold_yaw = yaw_of(s.quat)
         if reset:
-            from ..physics.rotations import quat_to_matrix
             t = self.vehicle.normalized_collective(s.motor_thrust, self.params["THR_MDL_FAC"])
             R = quat_to_matrix(s.quat)
             thr_now = -t * R[:, 2]
