@@ -1,0 +1,130 @@
+"""The measured reliability table: the paper circle flown by ``cooplift fly`` through
+lossy, delayed links.
+
+Each run: the embedded simulator bridge in a child process, real time; each
+vehicle's offboard link through a ``LinkFaultProxy`` (wall clock) with the given
+loss (independently per datagram, each direction) and one-way delay (each
+direction, no jitter, so no reordering); the load tracker straight to the ground
+station; ``cooplift fly MISSION --connect ... --tracker ...`` as a subprocess (the
+real program, real time). The seeds differ per vehicle and direction, and are the
+same for every cell of the table.
+
+Columns: loss, delay, outcome (completed, or aborted with the monitor's reason,
+or HUNG if fly outlived the mission by a minute), final and mean (second half)
+load error from metrics.json, setpoints sent by the ground station vs received
+by the autopilots (lost %), and setpoints the autopilots still received after the
+abort (the ground station must stop streaming).
+
+Run: .venv/bin/python bench/reliability.py [--duration 20] [--loss 0,5,10,20,30]
+     [--delay 0,20,50] [--out runs/bench-reliability] [--json FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests" / "reliability"))  # the flight harness of the tests
+
+from flight_support import PAPER_CIRCLE, fly_faulted  # noqa: E402
+
+from sim_bridge.faults import LinkFaults  # noqa: E402
+
+SEED = 20261214
+
+
+def _floats(text: str) -> list[float]:
+    return [float(x) for x in text.split(",") if x.strip()]
+
+
+def link_faults(n: int, loss: float, delay_s: float) -> list[tuple[LinkFaults, LinkFaults]]:
+    return [(LinkFaults(loss=loss, delay_s=delay_s, seed=SEED + 2 * i),
+             LinkFaults(loss=loss, delay_s=delay_s, seed=SEED + 2 * i + 1)) for i in range(n)]
+
+
+def run_cell(out: Path, loss_pct: float, delay_ms: float, duration_s: float) -> dict:
+    cell = out / f"loss{loss_pct:g}-delay{delay_ms:g}"
+    flight = fly_faulted(cell, mission=PAPER_CIRCLE, duration_s=duration_s,
+                         link_faults=link_faults(2, loss_pct / 100.0, delay_ms / 1000.0))
+    m = flight.metrics
+    audit = flight.bridge.get("audit", [])
+    received = sum(v["setpoints"] for v in audit)
+    sent = int(m.get("setpoints_sent") or 0)
+    after_n, after_s = flight.setpoints_after("ABORT")
+    proxies = flight.bridge.get("proxies", [])
+    return {
+        "loss_pct": loss_pct, "delay_ms": delay_ms, "exit_code": flight.exit_code,
+        "hung": flight.hung, "completed": bool(m.get("completed")),
+        "abort_reason": m.get("abort_reason"), "phase": m.get("phase"),
+        "final_load_error_m": m.get("final_load_error_m"),
+        "mean_load_error_m": m.get("mean_load_error_m"),
+        "sim_seconds": m.get("sim_seconds"), "setpoints_sent": sent,
+        "setpoints_received": received,
+        "uplink_dropped": sum(p["uplink"]["dropped"] for p in proxies),
+        "downlink_dropped": sum(p["downlink"]["dropped"] for p in proxies),
+        "telemetry_gaps": m.get("telemetry_gaps"),
+        "setpoints_after_abort": after_n, "stream_after_abort_s": round(after_s, 3),
+        "wall_s": round(flight.wall_s, 1), "out": str(cell),
+    }
+
+
+def _fmt(x: float | None, spec: str = ".3f") -> str:
+    return "-" if x is None else format(x, spec)
+
+
+def outcome(r: dict) -> str:
+    if r["hung"]:
+        return "HUNG"
+    if r["completed"]:
+        return "completed"
+    reason = " ".join(str(r["abort_reason"]).split())
+    return f"aborted ({reason[:60]})"
+
+
+def table(rows: list[dict]) -> str:
+    head = ("| loss | delay | outcome | final load error (m) | mean error, 2nd half (m) | "
+            "setpoints sent / received (lost) | after abort |")
+    lines = [head, "|" + " --- |" * 7]
+    for r in rows:
+        sent, got = r["setpoints_sent"], r["setpoints_received"]
+        lost = f"{100.0 * (sent - got) / sent:.1f} %" if sent else "-"
+        after = (f"{r['setpoints_after_abort']} in {r['stream_after_abort_s']:.2f} s"
+                 if not r["completed"] else "-")
+        lines.append(f"| {r['loss_pct']:g} % | {r['delay_ms']:g} ms | {outcome(r)} | "
+                     f"{_fmt(r['final_load_error_m'])} | {_fmt(r['mean_load_error_m'])} | "
+                     f"{sent} / {got} ({lost}) | {after} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--duration", type=float, default=20.0, help="mission seconds per run")
+    p.add_argument("--loss", type=_floats, default=[0, 5, 10, 20, 30], help="percent list")
+    p.add_argument("--delay", type=_floats, default=[0, 20, 50], help="one-way ms list")
+    p.add_argument("--out", type=Path, default=ROOT / "runs" / "bench-reliability")
+    p.add_argument("--json", type=Path, help="also write the rows as JSON here")
+    args = p.parse_args(argv)
+    rows = []
+    cells = [(lo, de) for de in args.delay for lo in args.loss]
+    t0 = time.monotonic()
+    for k, (loss, delay) in enumerate(cells, 1):
+        r = run_cell(args.out, loss, delay, args.duration)
+        rows.append(r)
+        print(f"[{k}/{len(cells)} {time.monotonic() - t0:5.0f} s] loss {loss:g} %, delay "
+              f"{delay:g} ms: {outcome(r)}, final error {_fmt(r['final_load_error_m'])} m, "
+              f"setpoints {r['setpoints_sent']} sent / {r['setpoints_received']} received",
+              flush=True)
+        if args.json is not None:
+            args.json.write_text(json.dumps(rows, indent=1))
+    print()
+    print(table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
