@@ -118,3 +118,32 @@ def test_param_list_is_complete_and_ends_with_hash(replay):
     ap = replay.engine.autopilots[0]
     assert sorted(m.param_id for m in mine) == sorted(ap.params.names() + ["_HASH_CHECK"])
     assert {m.param_count for m in mine} == {ap.params.count}
+
+
+def test_request_and_interval_replies_match(replay):
+    def replies(seq, t0):
+        out = []
+        for t, m in seq:
+            if t0 <= t <= t0 + 0.1 and m.get_type() in ("AUTOPILOT_VERSION", "MESSAGE_INTERVAL",
+                                                       "COMMAND_ACK"):
+                out.append(m)
+                if m.get_type() == "COMMAND_ACK":
+                    break
+        return out
+
+    checked = 0
+    for t, req in replay.probe:
+        if req.get_type() != "COMMAND_LONG" or req.command not in (510, 512):
+            continue
+        theirs, mine = replies(replay.px4, t), replies(replay.ours, t)
+        assert [m.get_type() for m in mine] == [m.get_type() for m in theirs], (t, req.command)
+        for a, b in zip(mine, theirs, strict=True):
+            if a.get_type() == "AUTOPILOT_VERSION":
+                assert (a.capabilities, a.flight_sw_version, a.middleware_sw_version,
+                        a.os_sw_version, a.board_version) == (
+                    b.capabilities, b.flight_sw_version, b.middleware_sw_version,
+                    b.os_sw_version, b.board_version)
+            elif a.get_type() == "MESSAGE_INTERVAL":
+                assert (a.message_id, a.interval_us) == (b.message_id, b.interval_us)
+        checked += 1
+    assert checked >= 6
