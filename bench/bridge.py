@@ -126,18 +126,21 @@ def realtime_lateness(seconds: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--repeat", type=int, default=3, help="lockstep runs (best and median)")
     args = ap.parse_args()
-    print(f"bridge benchmark on {os.cpu_count()} cores")
+    print(f"bridge benchmark on {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}")
     for reduced in (False, True):
-        r = lockstep_rtf(args.seconds, reduced)
+        runs = [lockstep_rtf(args.seconds, reduced) for _ in range(args.repeat)]
+        rtf = sorted(r["rtf"] for r in runs)
         label = "only LOCAL_POSITION_NED at 100 Hz" if reduced else "PX4 default telemetry"
-        print(f"lockstep, 2 vehicles, hover client at 100 Hz, {label}: "
-              f"{r['sim_s']:.1f} s simulated in {r['wall_s']:.2f} s wall = "
-              f"{r['rtf']:.1f}x real time (target >= 20x); z = {np.round(r['final_z'], 2)}")
+        print(f"lockstep, 2 vehicles, hover client at 100 Hz, {label}: {runs[0]['sim_s']:.1f} s "
+              f"simulated per run, best {rtf[-1]:.1f}x, median {rtf[len(rtf) // 2]:.1f}x real "
+              f"time over {len(rtf)} runs (target >= 20x); z = {np.round(runs[0]['final_z'], 2)}")
     r = realtime_lateness(args.seconds)
     print(f"real time, 2 vehicles, PX4 default telemetry: {r['messages']} messages, lateness "
           f"p50 {r['p50_ms']:.3f} ms, p99 {r['p99_ms']:.3f} ms (target < 2 ms), "
-          f"max {r['max_ms']:.3f} ms; simulated/wall = {r['sim_per_wall']:.4f}")
+          f"max {r['max_ms']:.3f} ms; simulated/wall = {r['sim_per_wall']:.4f}; "
+          f"load average {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":
