@@ -83,9 +83,9 @@ def configure_fly(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=_seconds, metavar="S", help="override duration_s")
     p.add_argument("--realtime", action="store_true",
                    help="run the embedded bridge in real time instead of lockstep")
-    p.add_argument("--bridge-thread", action="store_true",
-                   help="run the embedded bridge in a thread of this process (default: a "
-                        "child process, so ground station and simulator use two cores)")
+    p.add_argument("--bridge-process", action="store_true",
+                   help="run the embedded bridge as a child process (default: a thread of "
+                        "this one; lockstep alternates the two, so a thread is faster)")
     p.add_argument("--connect-timeout", type=_seconds, default=10.0, metavar="S",
                    help="how long to wait for every vehicle's heartbeat (default 10)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
@@ -116,8 +116,8 @@ def run_fly(args: argparse.Namespace) -> int:
     bar = ProgressBar(not args.quiet, "fly")
     options = FlyOptions(out_dir=out, connect=args.connect, tracker=args.tracker,
                          realtime=args.realtime, ports=_ports(args), plots=not args.no_plots,
-                         progress=bar.update, mission_path=None if args.bridge_thread
-                         else args.mission,
+                         progress=bar.update,
+                         mission_path=args.mission if args.bridge_process else None,
                          plan_overrides={"connect_timeout_s": args.connect_timeout})
     try:
         outcome = fly(spec, fv, options)

@@ -130,9 +130,12 @@ def bridge_setup(spec: MissionSpec, fv: FlyViews, ports: Ports = Ports()) -> tup
 
 
 def embedded_urls(spec: MissionSpec, ports: Ports = Ports()) -> tuple[list[str], str | None]:
-    """Where the link listens for the embedded bridge: vehicle URLs and the tracker's."""
-    urls = [f"udpin://{ports.host}:{ports.gcs_base + i}" for i in range(spec.n)]
-    return urls, (urls[0] if spec.load is not None else None)
+    """The links to the embedded bridge: to each vehicle's bound port (udpout: the
+    address is known before anything is heard, so a lockstep bridge can be stepped at
+    once), and the tracker where it sends (udpin on ``gcs_base``)."""
+    urls = [f"udpout://{ports.host}:{ports.vehicle_base + i}" for i in range(spec.n)]
+    tracker = f"udpin://{ports.host}:{ports.gcs_base}" if spec.load is not None else None
+    return urls, tracker
 
 
 def link_config(spec: MissionSpec, fv: FlyViews, vehicle_urls: list[str],

@@ -205,6 +205,7 @@ class FlightRunner:
         while the pacer runs: a lockstep bridge's tracker speaks only as time moves."""
         link = self.link
         w0 = self.wall.now()
+        self.pacer.prime(link)
         link.connect(self.plan.connect_timeout_s, wait_for_tracker=False)
         end = w0 + self.plan.connect_timeout_s
         while (link.load is not None and not link.load.found and self.wall.now() < end
@@ -291,9 +292,11 @@ class FlightRunner:
     def _submit_all(self, fn: Callable[[int], Any], who: list[int]) -> None:
         self._pending = [(i, fn(i)) for i in who]
 
-    def _request_rates(self, i: int) -> list[PendingCommand]:
+    def _request_rates(self, i: int, stops: bool = False) -> list[PendingCommand]:
+        """The controller's inputs (hz > 0), or the stops of unused streams (hz < 0): those
+        go out once flying, so that no OFFBOARD or ARM waits behind them in the queue."""
         return [self.link.set_message_interval(i, name, hz)
-                for name, hz in self.plan.telemetry_rates_hz.items()]
+                for name, hz in self.plan.telemetry_rates_hz.items() if (hz < 0) == stops]
 
     def _pending_outcome(self) -> tuple[bool, str | None]:
         """(all done, first refusal as one line)."""
@@ -322,8 +325,7 @@ class FlightRunner:
             # asked here, not in connect(): in lockstep the clock moves only while stepping
             self._submit_all(self._request_rates, list(range(plan.n)))
             self._rates = self._pending
-        # wait for the controller's inputs; the stops of unused streams finish meanwhile
-        rates_done = all(p.done for _, ps in self._rates for p in ps if p.params[1] > 0)
+        rates_done = all(p.done for _, ps in self._rates for p in ps)
         if (len(self.battery) < plan.n or not rates_done) and waited < plan.preflight_timeout_s:
             return  # give SYS_STATUS a chance; without it the battery is not checked
         for _, ps in self._rates:
@@ -408,6 +410,8 @@ class FlightRunner:
             nxt = Phase.TAKEOFF if self.takeoff_s > 0 else Phase.FLY
             self._enter(nxt, "every vehicle armed" if self._pending else "all armed already")
             self._pending = []
+            for i in range(self.plan.n):
+                self._request_rates(i, stops=True)
 
     def _phase_takeoff(self, m: Measurements, now: float, ticked: set[int]) -> None:
         self._stream_fly(m, now, ticked)

@@ -52,6 +52,8 @@ class Pacer(Protocol):
 
     def end_cycle(self, link: GroundLink, ticked: set[int]) -> None: ...
 
+    def prime(self, link: GroundLink) -> None: ...
+
 
 @dataclass
 class PacingStats:
@@ -110,6 +112,11 @@ class LockstepPacer:
             self._markers[i] = max(self._markers.get(i, -1), int(msg.result_param2))
         return True  # lockstep ACKs are not answers to the link's commands
 
+    def prime(self, link: GroundLink) -> None:
+        """Step once before discovery where a vehicle's address is already known (an
+        idle lockstep bridge sends its first heartbeat only after a second)."""
+        self.end_cycle(link, set())
+
     def tick(self, link: GroundLink, i: int) -> None:
         """Tick vehicle i without a setpoint (outside OFFBOARD, or while aborting)."""
         v = link.vehicles[i]
@@ -164,6 +171,9 @@ class WallPacer:
         self._due: float | None = None
 
     def attach(self, link: GroundLink) -> None:
+        return None
+
+    def prime(self, link: GroundLink) -> None:
         return None
 
     def end_cycle(self, link: GroundLink, ticked: set[int]) -> None:
