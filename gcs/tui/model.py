@@ -12,6 +12,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
+from .tlog_follow import TlogRecord
 from .vehicles import VehicleTracker
 
 # Fields that may carry the state-machine phase / the message of an event line.
@@ -109,8 +110,16 @@ class RunModel:
         self.log(event_text(obj), t)
 
     def add_tlog(self, unix_time: float, msg: object) -> None:
+        """A decoded MAVLink message of the flight."""
         self.last_tlog_time = unix_time
         line = self.tracker.feed(unix_time, msg)
+        if line:
+            self.log(line)
+
+    def add_record(self, rec: TlogRecord) -> None:
+        """A tlog record (decoded only if needed)."""
+        self.last_tlog_time = rec.unix_time
+        line = self.tracker.feed_record(rec)
         if line:
             self.log(line)
 

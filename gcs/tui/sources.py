@@ -86,7 +86,7 @@ class LiveSource:
             self.model.add_event(obj)
             changed = True
         for rec in self._tlog.poll():
-            self.model.add_tlog(rec.unix_time, rec.msg)
+            self.model.add_record(rec)
             changed = True
         return changed
 
@@ -222,8 +222,7 @@ class ReplaySource:
             changed = True
         while (self._k < len(self._frames)
                and self.timeline.tlog_time(self._frames[self._k].unix_time) <= self.cursor):
-            rec = self._frames[self._k]
-            self.model.add_tlog(rec.unix_time, rec.msg)
+            self.model.add_record(self._frames[self._k])
             self._k += 1
             changed = True
         if not self.finished and self.cursor >= self.end:

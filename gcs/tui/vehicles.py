@@ -1,7 +1,8 @@
 """Per-vehicle status as seen in the MAVLink traffic of a flight (``flight.tlog``).
 
 HEARTBEAT -> mode, armed, link age; SYS_STATUS / BATTERY_STATUS -> battery;
-ATTITUDE -> tilt; SET_ATTITUDE_TARGET sent by the ground station -> thrust %.
+ATTITUDE / ATTITUDE_QUATERNION -> tilt; SET_ATTITUDE_TARGET sent by the ground
+station -> thrust %.
 COMMAND_LONG / COMMAND_ACK and STATUSTEXT become event-log lines.
 """
 
@@ -14,11 +15,27 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from gcs.link.px4_modes import mode_name
 
+from .tlog_follow import TlogRecord
+
 _ARMED = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
 _NOT_A_VEHICLE = (mavlink.MAV_TYPE_GCS, mavlink.MAV_TYPE_ONBOARD_CONTROLLER)
 # Commands that are transport, not operations: MAV_CMD_USER_2 is the embedded
 # bridge's lockstep step (docs/bridge.md, "Lockstep"), one per control cycle.
 QUIET_COMMANDS = frozenset({mavlink.MAV_CMD_USER_2})
+_SET_ATTITUDE_TARGET = mavlink.MAVLINK_MSG_ID_SET_ATTITUDE_TARGET
+_COMMAND_LONG = mavlink.MAVLINK_MSG_ID_COMMAND_LONG
+_COMMAND_ACK = mavlink.MAVLINK_MSG_ID_COMMAND_ACK
+_ATTITUDE_QUATERNION = mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION
+# Read from the bytes without the CRC: a quaternion this far from unit norm is a
+# damaged frame, not an attitude.
+_UNIT_NORM_TOLERANCE = 0.05
+# What a vehicle sends that the table or the log shows (everything else only
+# refreshes its link age).
+_TELEMETRY = frozenset({
+    mavlink.MAVLINK_MSG_ID_HEARTBEAT, mavlink.MAVLINK_MSG_ID_SYS_STATUS,
+    mavlink.MAVLINK_MSG_ID_BATTERY_STATUS, mavlink.MAVLINK_MSG_ID_ATTITUDE,
+    _COMMAND_ACK, mavlink.MAVLINK_MSG_ID_STATUSTEXT,
+})
 
 
 @dataclass
@@ -38,6 +55,16 @@ class VehicleStatus:
     def link_age(self, now: float) -> float:
         """Seconds since anything came from the vehicle (heartbeats are only 1 Hz)."""
         return now - self.last_seen
+
+
+def tilt_of_quaternion(w: float, x: float, y: float, z: float) -> float | None:
+    """Angle (deg) between body z and NED z of the body->NED quaternion (w, x, y, z):
+    acos(R_33), R_33 = 1 - 2 (x^2 + y^2) for a unit quaternion. None if not unit."""
+    norm2 = w * w + x * x + y * y + z * z
+    if not abs(norm2 - 1.0) <= 2.0 * _UNIT_NORM_TOLERANCE:
+        return None
+    r33 = 1.0 - 2.0 * (x * x + y * y) / norm2
+    return math.degrees(math.acos(max(-1.0, min(1.0, r33))))
 
 
 def _cmd_name(command: int) -> str:
@@ -68,6 +95,31 @@ class VehicleTracker:
 
     def ordered(self) -> list[VehicleStatus]:
         return [self.vehicles[k] for k in sorted(self.vehicles)]
+
+    def feed_record(self, rec: TlogRecord) -> str | None:
+        """Take one tlog record, decoding only the frames that matter (the stream of
+        setpoints and lockstep acknowledgements is read from the bytes)."""
+        if rec.sysid == self.ground_sysid:
+            if rec.msgid == _SET_ATTITUDE_TARGET:
+                target, thrust = rec.fields("target_system", "thrust")
+                self._vehicle(target).thrust_pct = 100.0 * float(thrust)
+                return None
+            if rec.msgid != _COMMAND_LONG or rec.fields("command")[0] in QUIET_COMMANDS:
+                return None
+            return self.feed(rec.unix_time, rec.msg)
+        v = self.vehicles.get(rec.sysid)
+        if v is not None:
+            v.last_seen = rec.unix_time
+            if rec.msgid == _ATTITUDE_QUATERNION:
+                tilt = tilt_of_quaternion(*rec.fields("q1", "q2", "q3", "q4"))
+                if tilt is not None:
+                    v.tilt_deg = tilt
+                return None
+        if rec.msgid == _COMMAND_ACK and rec.fields("command")[0] in QUIET_COMMANDS:
+            return None
+        if rec.msgid not in _TELEMETRY:
+            return None
+        return self.feed(rec.unix_time, rec.msg)
 
     def feed(self, unix_time: float, msg: object) -> str | None:
         """Take one message; returns an event-log line when it is worth one."""

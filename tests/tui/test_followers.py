@@ -108,3 +108,18 @@ def test_tlog_resyncs_after_garbage(tmp_path: Path) -> None:
     recs = TlogFollower(path).poll()
     decoded = [r for r in recs if r.msg is not None]
     assert len(decoded) == 2
+
+
+def test_records_read_fields_without_decoding_and_check_crc_when_decoding() -> None:
+    from gcs.tui.followers import TlogRecord
+
+    sp = mavlink.MAVLink_set_attitude_target_message(0, 2, 1, 0, [1, 0, 0, 0], 0.1, 0, 0, 0.625)
+    frame = _frame(255, sp)
+    assert frame[1] < 39  # MAVLink 2 dropped the zero type_mask: the payload is truncated
+    rec = TlogRecord(1.0, frame)
+    assert (rec.sysid, rec.msgid) == (255, mavlink.MAVLINK_MSG_ID_SET_ATTITUDE_TARGET)
+    assert rec.fields("target_system", "thrust", "type_mask") == (2, 0.625, 0)
+    assert rec.msg.get_type() == "SET_ATTITUDE_TARGET" and rec.msg.target_system == 2
+    damaged = bytearray(frame)
+    damaged[12] ^= 0xFF  # a payload byte: the CRC no longer matches
+    assert TlogRecord(1.0, bytes(damaged)).msg is None

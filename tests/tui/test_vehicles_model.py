@@ -7,6 +7,7 @@ import math
 from pymavlink.dialects.v20 import common as mavlink
 
 from gcs.link.px4_modes import custom_mode
+from gcs.tui.followers import TlogRecord
 from gcs.tui.model import RunModel, event_text
 from gcs.tui.vehicles import VehicleTracker
 
@@ -92,3 +93,39 @@ def test_event_text_without_known_keys() -> None:
                        "reason": "armed"}) == "ARM -> FLY: armed"
     assert event_text({"t": 3.0, "event": "abort_command", "command": "AUTO.LAND",
                        "vehicles": [0, 1]}) == "abort_command: command=AUTO.LAND, vehicles=[0, 1]"
+
+
+def _record(sysid: int, msg: object, t: float) -> TlogRecord:
+    mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=1)
+    return TlogRecord(t, bytes(msg.pack(mav)))
+
+
+def test_tracker_records_fast_paths() -> None:
+    """The frequent frames read from the bytes give what decoding would."""
+    tr = VehicleTracker(GCS)
+    tr.feed_record(_record(1, _heartbeat(True, "OFFBOARD"), 10.0))
+    roll, pitch, yaw = 0.2, -0.3, 1.2
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp_ = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    q = (cr * cp * cy + sr * sp_ * sy, sr * cp * cy - cr * sp_ * sy,
+         cr * sp_ * cy + sr * cp * sy, cr * cp * sy - sr * sp_ * cy)
+    aq = mavlink.MAVLink_attitude_quaternion_message(0, *q, 0, 0, 0)
+    assert tr.feed_record(_record(1, aq, 10.5)) is None
+    v = tr.vehicles[1]
+    assert math.isclose(v.tilt_deg, math.degrees(math.acos(math.cos(roll) * math.cos(pitch))),
+                        rel_tol=1e-5)
+    assert math.isclose(v.link_age(11.0), 0.5)
+    bad = mavlink.MAVLink_attitude_quaternion_message(0, 3.0, 0, 0, 0, 0, 0, 0)
+    tr.feed_record(_record(1, bad, 10.6))
+    assert math.isclose(v.tilt_deg, math.degrees(math.acos(math.cos(roll) * math.cos(pitch))),
+                        rel_tol=1e-5)  # a non-unit quaternion is ignored
+    sp = mavlink.MAVLink_set_attitude_target_message(0, 1, 1, 0, [1, 0, 0, 0], 0, 0, 0, 0.4)
+    tr.feed_record(_record(GCS, sp, 10.7))
+    assert math.isclose(v.thrust_pct, 40.0, rel_tol=1e-6)
+    step_ack = mavlink.MAVLink_command_ack_message(mavlink.MAV_CMD_USER_2,
+                                                   mavlink.MAV_RESULT_ACCEPTED)
+    assert tr.feed_record(_record(1, step_ack, 10.8)) is None
+    mode_ack = mavlink.MAVLink_command_ack_message(mavlink.MAV_CMD_DO_SET_MODE,
+                                                   mavlink.MAV_RESULT_ACCEPTED)
+    assert tr.feed_record(_record(1, mode_ack, 10.9)) == "vehicle 1: DO_SET_MODE ACCEPTED"
