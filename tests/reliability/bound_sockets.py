@@ -14,6 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 TCP_LISTEN = "0A"
+# /proc/net tables are produced a page at a time: a socket opened or closed elsewhere
+# meanwhile can shift the rest and hide a line from one read; the union of a few does not
+READS = 3
 
 
 @dataclass(frozen=True)
@@ -56,7 +59,13 @@ def bound_sockets(pid: int) -> list[BoundSocket]:
         table = Path(f"/proc/{pid}/net/{proto}")
         if not table.exists():
             continue
-        for line in table.read_text().splitlines()[1:]:
+        lines: dict[int, str] = {}
+        for _ in range(READS):
+            for line in table.read_text().splitlines()[1:]:
+                fields = line.split()
+                if len(fields) > 9 and int(fields[9]) in inodes:
+                    lines.setdefault(int(fields[9]), line)
+        for line in lines.values():
             fields = line.split()
             if int(fields[9]) not in inodes:
                 continue
@@ -68,9 +77,11 @@ def bound_sockets(pid: int) -> list[BoundSocket]:
 
 
 def children(pid: int) -> list[int]:
-    """Direct child processes of ``pid``."""
-    path = Path(f"/proc/{pid}/task/{pid}/children")
-    try:
-        return [int(p) for p in path.read_text().split()]
-    except OSError:
-        return []
+    """Direct child processes of ``pid`` (started from any of its threads)."""
+    out = []
+    for task in Path(f"/proc/{pid}/task").glob("*/children"):
+        try:
+            out += [int(p) for p in task.read_text().split()]
+        except OSError:
+            continue
+    return sorted(set(out))

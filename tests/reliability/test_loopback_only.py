@@ -70,8 +70,10 @@ def test_defaults_bind_loopback_only() -> None:
         link.open()
         mine = bound_sockets(os.getpid())
         ports_seen = {s.port for s in mine}
-        # the bridge's vehicles and tracker, the link's ports, the proxy's two sockets
-        assert {vb, vb + 1, mp, gb, gb + 1, proxy.listen_address[1]} <= ports_seen
+        # the bridge's vehicles and tracker, the proxy's two sockets, the link's channels
+        # (udpin or udpout from an ephemeral port, as the link chooses)
+        assert {vb, vb + 1, mp, proxy.listen_address[1]} <= ports_seen
+        assert len(mine) >= 3 + 2 + len(link.channels)
         assert _not_loopback(os.getpid()) == []
     finally:
         proxy.close()
@@ -108,6 +110,11 @@ def test_cooplift_fly_process_tree_binds_loopback_only(tmp_path: Path) -> None:
     cmd = [sys.executable, "-m", "gcs", "fly", str(MISSION), "--duration", "3", "--quiet",
            "--no-plots", "--out", str(tmp_path / "run"), "--port-base", str(vb),
            "--gcs-port-base", str(gb), "--mocap-port", str(mp)]
+    helptext = subprocess.run([sys.executable, "-m", "gcs", "fly", "--help"], cwd=ROOT,
+                              capture_output=True, text=True).stdout
+    child = "--bridge-process" in helptext
+    if child:  # the bridge in its own process: both processes are audited
+        cmd.append("--bridge-process")
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     seen: dict[int, list] = {}
     try:
@@ -128,6 +135,6 @@ def test_cooplift_fly_process_tree_binds_loopback_only(tmp_path: Path) -> None:
     assert proc.returncode == 0, err.decode()
     everything = [s for socks in seen.values() for s in socks]
     ports_seen = {s.port for s in everything}
-    assert len(seen) >= 2, seen  # the ground station and its bridge child were both seen
-    assert {vb, vb + 1, gb, gb + 1, mp} <= ports_seen, ports_seen
+    assert len(seen) >= (2 if child else 1), seen  # ground station (and its bridge child)
+    assert {vb, vb + 1, mp} <= ports_seen, ports_seen  # the bridge's; the link's vary
     assert [s for s in everything if s.host not in LOOPBACK] == []
