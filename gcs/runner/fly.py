@@ -12,6 +12,7 @@ process (a thread), in lockstep by default: its simulated time is the run's cloc
 
 from __future__ import annotations
 
+import select
 import signal
 import subprocess
 import sys
@@ -130,7 +131,8 @@ class _Interrupts:
 class BridgeProcess:
     """``cooplift bridge MISSION`` as a child process; ``stop`` sends it SIGINT."""
 
-    def __init__(self, mission: Path, lockstep: bool, ports: Ports) -> None:
+    def __init__(self, mission: Path, lockstep: bool, ports: Ports,
+                 ready_timeout_s: float = 30.0) -> None:
         argv = [sys.executable, "-m", "gcs", "bridge", str(mission),
                 "--lockstep" if lockstep else "--realtime", "--exit-with-parent",
                 "--port-base", str(ports.vehicle_base), "--gcs-port-base", str(ports.gcs_base),
@@ -138,6 +140,12 @@ class BridgeProcess:
         self.proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                      text=True)
         self.argv = argv
+        # its ports are bound once it prints its endpoints: only then can it hear us
+        ready, _, _ = select.select([self.proc.stdout], [], [], ready_timeout_s)
+        line = self.proc.stdout.readline() if ready else ""
+        if not line.startswith("cooplift bridge"):
+            self.stop()
+            raise OSError(f"bridge process not ready after {ready_timeout_s:g} s")
 
     def describe(self) -> str:
         return " ".join(self.argv[2:])
