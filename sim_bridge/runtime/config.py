@@ -26,8 +26,11 @@ class MocapConfig:
     remote_port: int = 14540  # where the GCS listens (with vehicle 0's link by default)
     host: str = "127.0.0.1"
     heartbeat_hz: float = 1.0
+    signing_key: bytes | None = None  # 32 bytes: the tracker signs what it sends
 
     def __post_init__(self) -> None:
+        if self.signing_key is not None and len(self.signing_key) != 32:
+            raise ValueError("mocap.signing_key: must be 32 bytes")
         if not 1 <= self.sysid <= 255:
             raise ValueError(f"mocap.sysid: must be 1..255, got {self.sysid}")
         if not self.rate_hz > 0:

@@ -82,8 +82,10 @@ class BridgeRuntime:
                 self.endpoints.vehicles.append(links)
             mc = self.config.mocap
             if mc is not None and self.engine.tracker is not None:
+                signing = SigningConfig(mc.signing_key, 0, ts) if mc.signing_key else None
                 self.endpoints.mocap = UdpEndpoint(mc.host, mc.port, mc.remote_port,
-                                                   LinkCodec(mc.sysid, mc.compid), "mocap")
+                                                   LinkCodec(mc.sysid, mc.compid, signing),
+                                                   "mocap")
         except OSError:
             self.endpoints.close()
             raise

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -43,6 +44,23 @@ def test_signed_link_accepts_only_correctly_signed_commands(start_bridge):
     # everything the vehicle sends is signed (MAVLink 2 incompat flag 0x01)
     assert gcs.raw and all(data[0] == 0xFD and data[2] & 0x01 for _, data in gcs.raw)
     assert bridge.runtime.endpoints.vehicles[0][0].codec._rx.signing.reject_count >= 1
+
+
+def test_a_forged_future_timestamp_does_not_lock_the_link_out(start_bridge):
+    bridge, gcs, _ = start_bridge(signed_ground, gcs_key=KEY)
+    got = []
+    gcs.run_steps(2, [1], sink=got)
+    forger = M.MAVLink(None, srcSystem=255, srcComponent=190)  # the GCS's own stream id
+    forger.signing.secret_key = os.urandom(32)
+    forger.signing.sign_outgoing = True
+    forger.signing.link_id = gcs.tx[0].signing.link_id
+    forger.signing.timestamp = gcs.tx[0].signing.timestamp + 3600 * 100_000  # an hour ahead
+    gcs.send(0, M.MAVLink_command_long_message(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0), tx=forger)
+    gcs.run_steps(2, [1], sink=got)  # genuine frames after the forged one still pass
+    gcs.command(0, 1, M.MAV_CMD_REQUEST_MESSAGE, 148)
+    gcs.run_steps(3, [1], sink=got)
+    assert [(a.command, a.result) for a in acks(got)] == [(512, 0)]
+    assert not bridge.engine.autopilots[0].armed
 
 
 def test_unsigned_step_commands_do_not_drive_a_signed_link(start_bridge):
@@ -99,6 +117,22 @@ def test_load_tracker_noise_and_latency(start_bridge):
     assert abs((t_ms * 1000 - odo[-1].time_usec) - 50_000) <= 10_000
     xs = np.array([m.x for m in odo[-100:]])
     assert 0.005 < np.std(xs) < 0.02
+
+
+def test_load_tracker_signs_with_its_key(start_bridge):
+    def signed_formation(base, remote):
+        s = formation(base, remote)
+        aps = tuple(replace(a, signing_key=KEY) for a in s.config.autopilots)
+        s.config = BridgeConfig(aps, replace(s.config.mocap, signing_key=KEY))
+        return s
+
+    bridge, gcs, _ = start_bridge(signed_formation, gcs_key=KEY)
+    gcs.keep_raw = True
+    got = []
+    gcs.run_steps(20, [1, 2, 3], sink=got)
+    odo = [m for _, m in got if m.get_type() == "ODOMETRY" and m.get_srcSystem() == 100]
+    assert len(odo) >= 18
+    assert all(data[2] & 0x01 for _, data in gcs.raw)  # every frame signed, tracker's too
 
 
 def test_mocap_may_not_send_to_an_autopilot_port():
