@@ -67,10 +67,10 @@ def _ports_args(ports) -> list[str]:
             "--mocap-port", str(ports.mocap)]
 
 
-def test_default_embedded_bridge_process_then_ctrl_c_aborts(tmp_path) -> None:
+def test_embedded_bridge_child_process_then_ctrl_c_aborts(tmp_path) -> None:
     mission = str(MISSIONS / "single-quad-slung-load.yaml")
-    r = subprocess.run(PY + ["fly", mission, "--duration", "2", "--out", str(tmp_path / "a"),
-                             "--no-plots", *_ports_args(port_block())],
+    r = subprocess.run(PY + ["fly", mission, "--bridge-process", "--duration", "2", "--out",
+                             str(tmp_path / "a"), "--no-plots", *_ports_args(port_block())],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     m = json.loads((tmp_path / "a" / "metrics.json").read_text())

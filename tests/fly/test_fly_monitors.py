@@ -114,3 +114,18 @@ def test_geofence_breach_and_operator_abort_hold(tmp_path) -> None:
                       on_cycle=hook)
     assert out.result.exit_code == 1 and out.result.abort_reason == "operator abort (Ctrl-C)"
     assert out.bridge.engine.autopilots[0].mode is Mode.AUTO_LAND
+
+
+def test_vehicle_leaving_offboard_by_itself_aborts(tmp_path) -> None:
+    def take_over(runner) -> None:  # as a failsafe (or a pilot) would, on the vehicle
+        eng = runner.bridge.engine
+        eng.autopilots[0].set_mode(Mode.POSCTL, eng.now, user=False)
+
+    hook, done = _at(1.0, take_over)
+    out = fly_mission(MISSIONS / "single-quad-slung-load.yaml", tmp_path, duration_s=6.0,
+                      on_cycle=hook)
+    r = out.result
+    assert done and r.exit_code == 1
+    assert r.abort_reason.startswith("quad1: left OFFBOARD (now POSCTL"), r.abort_reason
+    assert r.tau < 2.1  # seen on the next 1 Hz heartbeat
+    assert out.bridge.engine.autopilots[0].mode is Mode.AUTO_LAND

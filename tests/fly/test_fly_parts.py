@@ -1,0 +1,76 @@
+"""The lifecycle's parts on their own: the take-off segment, the cable and link
+monitors on given measurements, the event log as a killed run leaves it."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from gcs.link import Measurements
+from gcs.runner.events import EventLog
+from gcs.runner.fly_monitors import FlyMonitor, FlyMonitorSettings
+from gcs.runner.takeoff import AnchoredTrajectory, TakeoffParams
+from gcs.trajectory import Circle
+
+
+def test_takeoff_segment_starts_at_rest_and_joins_the_reference_c5() -> None:
+    ref = Circle(radius=1.5, angular_rate=0.5, center=np.array([0.0, 0.0, -3.0]))
+    x0 = np.array([0.5, 1.0, 0.0])
+    a = AnchoredTrajectory(ref, x0, TakeoffParams(max_speed=1.5))
+    T = a.takeoff_s
+    start = a.jet(0.0)
+    assert np.allclose(start[0], x0) and np.allclose(start[1:], 0.0)
+    assert np.allclose(a.jet(T - 1e-9), ref.jet(0.0), atol=1e-6)  # position .. 5th derivative
+    assert np.allclose(a.jet(T + 2.0), ref.jet(2.0))
+    ts = np.linspace(0.0, T, 400)
+    speeds = [np.linalg.norm(a.jet(t)[1]) for t in ts]
+    assert max(speeds) <= 1.5 + 1e-9
+    # the shortest segment that keeps the bound: one growth step shorter breaks it
+    shorter = AnchoredTrajectory(ref, x0, TakeoffParams(max_speed=1.5, min_duration_s=T / 1.25,
+                                                        growth=1.25, max_duration_s=T / 1.25))
+    assert max(np.linalg.norm(shorter.jet(t)[1]) for t in np.linspace(0, T / 1.25, 400)) > 1.5
+    assert a.duration == math.inf
+
+
+def _meas(x_l, x_Q, ages=None) -> Measurements:
+    n = len(x_Q)
+    return Measurements(0.0, np.tile([1.0, 0, 0, 0], (n, 1)), np.zeros((n, 3)), np.array(x_Q),
+                        np.zeros((n, 3)), np.array(x_l), np.zeros(3), None, None,
+                        ages or {"load": 0.0, "a.position": 0.0, "b.position": 0.0})
+
+
+def test_slack_cable_by_length_only_on_fresh_data_and_by_sustained_tension() -> None:
+    mon = FlyMonitor(FlyMonitorSettings(cable_lengths=(1.0, 1.0), min_tension_n=0.5,
+                                        slack_time_s=0.2, gap_s=0.05), EventLog())
+    taut = _meas([0, 0, 0], [[0, 0, -1.0], [0, 0.6, -0.8]])
+    assert mon.check_cables(0.0, taut, np.array([5.0, 5.0]), ["a", "b"]) is None
+    slack = _meas([0, 0, 0], [[0, 0, -1.0], [0, 0.5, -0.7]])  # 0.86 m apart on a 1 m cable
+    msg = mon.check_cables(0.0, slack, None, ["a", "b"])
+    assert msg.startswith("cable 1: slack")
+    stale = _meas([0, 0, 0], [[0, 0, -1.0], [0, 0.5, -0.7]],
+                  {"load": 0.0, "a.position": 0.0, "b.position": 0.3})
+    assert mon.check_cables(0.0, stale, None, ["a", "b"]) is None  # the link monitor's job
+    low = np.array([5.0, 0.1])
+    assert mon.check_cables(1.0, taut, low, ["a", "b"]) is None
+    assert mon.check_cables(1.1, taut, np.array([5.0, 5.0]), ["a", "b"]) is None  # recovered
+    assert mon.check_cables(1.2, taut, low, ["a", "b"]) is None
+    assert mon.check_cables(1.39, taut, low, ["a", "b"]) is None
+    assert "cable 1: estimated tension 0.100 N" in mon.check_cables(1.41, taut, low, ["a", "b"])
+
+
+def test_gaps_are_counted_once_per_episode_and_the_log_survives_a_kill(tmp_path) -> None:
+    path = tmp_path / "events.jsonl"
+    log = EventLog(path)
+    mon = FlyMonitor(FlyMonitorSettings(gap_s=0.05), log)
+    for t, age in [(0.0, 0.0), (0.1, 0.08), (0.2, 0.18), (0.3, 0.0), (0.4, 0.1)]:
+        mon.observe(t, _meas([0, 0, 0], [[0, 0, -1.0]], {"load": age}))
+    mon.finish(0.5)
+    assert mon.gaps == 2
+    # not closed (a killed process): every line is already on disk and parses
+    events = [json.loads(x) for x in path.read_text().splitlines()]
+    assert [e["event"] for e in events] == ["telemetry_gap", "telemetry_gap"]
+    assert events[0]["duration_s"] == pytest.approx(0.28, abs=1e-6)
+    assert events[1].get("open") is True
