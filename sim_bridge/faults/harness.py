@@ -12,6 +12,7 @@ ground station udpin :tracker_port <──────────────�
                        link_faults=[(LinkFaults(loss=0.1, seed=1), LinkFaults(seed=2))] * 2,
                        vehicle_faults=[VehicleFault("motor", 0, at_s=5.0)]).start()
     ... run the ground station against fb.vehicle_urls, fb.tracker_url ...
+    # vehicle faults' at_s count from the first setpoint an autopilot received
     result = fb.stop()   # audit counts, the audit's report lines, faults applied, proxies
 
 ``setup`` is the tuple ``(BridgeConfig, PhysicsParams, rate loops, initial state)``
@@ -29,7 +30,7 @@ from typing import Any
 
 from ..runtime.loop import REALTIME
 from .config import LinkFaults, ProxyConfig
-from .proxy import LinkFaultProxy, WallClock
+from .proxy import Clock, LinkFaultProxy, WallClock
 from .vehicle import VehicleFault
 
 LOOPBACK = "127.0.0.1"
@@ -54,7 +55,12 @@ def _serve(setup: tuple, clock_mode: str, faults: tuple[VehicleFault, ...], noti
     # compare with the parent's (and the ground station's) event times
     audit = LinkAudit.install(bridge.runtime, notify=notify, wall=time.monotonic)
     _sign_tracker(bridge.runtime)
-    injector = VehicleFaultInjector(bridge.runtime, faults).install()
+    def first_setpoint() -> float | None:  # vehicle faults count from the stream's start
+        starts = [c.first_setpoint_s for c in audit.counts if c.first_setpoint_s is not None]
+        return min(starts) if starts else None
+
+    injector = VehicleFaultInjector(bridge.runtime, faults, origin=first_setpoint,
+                                    wall=time.monotonic).install()
     conn.send(("ready", bridge.describe()))
     while True:
         if conn.poll(POLL_S) and conn.recv() == "stop":
@@ -71,6 +77,7 @@ def _serve(setup: tuple, clock_mode: str, faults: tuple[VehicleFault, ...], noti
     conn.send(("done", {"audit": audit.as_dict(), "report": audit.report(),
                         "applied": injector.applied, "handler_errors": rt.handler_errors,
                         "engine_fault": rt.engine.fault, "sim_time_s": rt.engine.now,
+                        "modes": [(ap.mode.name, ap.armed) for ap in rt.engine.autopilots],
                         "error": error}))
 
 
@@ -98,14 +105,15 @@ class FaultedBridge:
     def __init__(self, setup: tuple, gcs_ports: Sequence[int], tracker_port: int | None,
                  link_faults: Sequence[tuple[LinkFaults, LinkFaults]] | None = None,
                  vehicle_faults: Sequence[VehicleFault] = (), clock_mode: str = REALTIME,
-                 notify: bool = False) -> None:
+                 notify: bool = False, clock: Clock | None = None) -> None:
         config, physics, rate_loops, state = setup
         n = len(config.autopilots)
         if len(gcs_ports) != n:
             raise ValueError(f"gcs_ports: expected {n} ports, got {len(gcs_ports)}")
         if link_faults is not None and len(link_faults) != n:
             raise ValueError(f"link_faults: expected {n} (uplink, downlink) pairs")
-        self.clock = WallClock()  # the proxies' time: blackout windows count from here
+        # the proxies' time: blackout windows count from its zero
+        self.clock: Clock = clock if clock is not None else WallClock()
         self.proxies: list[LinkFaultProxy] = []
         remote = list(gcs_ports)
         if link_faults is not None:

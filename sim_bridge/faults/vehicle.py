@@ -23,6 +23,7 @@ Kinds:
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from ..autopilot.modes import Mode
@@ -70,14 +71,22 @@ class VehicleFault:
 class VehicleFaultInjector:
     """Applies ``faults`` to ``runtime`` (a ``BridgeRuntime`` after ``open()``)."""
 
-    def __init__(self, runtime, faults: tuple[VehicleFault, ...] | list[VehicleFault]) -> None:
+    def __init__(self, runtime, faults: tuple[VehicleFault, ...] | list[VehicleFault],
+                 origin: Callable[[], float | None] | None = None,
+                 wall: Callable[[], float] | None = None) -> None:
+        """``origin()``: the simulated time the faults' ``at_s`` count from (None: not yet,
+        e.g. "the first setpoint"); default 0. ``wall``: a clock to stamp each applied
+        fault with as well."""
         n = len(runtime.engine.autopilots)
         for f in faults:
             if f.vehicle >= n:
                 raise ValueError(f"vehicle: {f.vehicle} out of range for {n} vehicles")
         self.runtime = runtime
+        self.origin = origin if origin is not None else (lambda: 0.0)
+        self.wall = wall if wall is not None else (lambda: math.nan)
         self.pending = sorted(faults, key=lambda f: f.at_s)
-        self.applied: list[tuple[str, int, float]] = []  # (kind, vehicle, simulated time)
+        # (kind, vehicle, simulated time, wall time) of each fault applied
+        self.applied: list[tuple[str, int, float, float]] = []
         self._booting: dict[int, float] = {}  # vehicle -> time its restart completes
         self._advance = None
 
@@ -95,10 +104,11 @@ class VehicleFaultInjector:
 
     # -- scheduling --------------------------------------------------------------------
     def _apply_due(self, now: float) -> None:
-        while self.pending and self.pending[0].at_s <= now:
+        t0 = self.origin()
+        while t0 is not None and self.pending and t0 + self.pending[0].at_s <= now:
             f = self.pending.pop(0)
             getattr(self, f"_{f.kind}")(f, now)
-            self.applied.append((f.kind, f.vehicle, now))
+            self.applied.append((f.kind, f.vehicle, now, self.wall()))
         for i, t_up in list(self._booting.items()):
             if now >= t_up:
                 del self._booting[i]

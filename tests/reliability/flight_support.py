@@ -52,6 +52,21 @@ def free_port_bases(count: int, span: int) -> list[int]:
     return out
 
 
+class TriggerClock:
+    """The proxies' clock for faults "t seconds into the flight": 0 until ``trigger()``,
+    then monotonic seconds since (blackout windows are on this clock)."""
+
+    def __init__(self) -> None:
+        self.t0: float | None = None
+
+    def trigger(self) -> None:
+        if self.t0 is None:
+            self.t0 = time.monotonic()
+
+    def now(self) -> float:
+        return 0.0 if self.t0 is None else time.monotonic() - self.t0
+
+
 @dataclass
 class Flight:
     """One ``cooplift fly`` run against a faulted bridge, and what came out of it."""
@@ -109,13 +124,14 @@ def fly_faulted(out_dir: Path, mission: Path = PAPER_CIRCLE, duration_s: float |
                 extra: tuple[str, ...] = (), signal_at_s: tuple[float, int] | None = None,
                 spec: MissionSpec | None = None,
                 during: Callable[[FaultedBridge, Flight], None] | None = None,
-                key: bytes | None = None) -> Flight:
+                key: bytes | None = None, proxy_clock: TriggerClock | None = None) -> Flight:
     """Fly ``mission`` through proxies with ``link_faults`` (None: none at all).
 
     ``signal_at_s``: (wall seconds after the flight phase began, signal) to send to the
     ground station, e.g. SIGINT or SIGKILL mid-flight. ``during(fb, flight)`` runs in a
     thread while fly runs (a rogue sender, a fault trigger). ``key``: the signing key
-    of the bridge's autopilots (the mission's ``bridge.signing_key_file`` for fly)."""
+    of the bridge's autopilots (the mission's ``bridge.signing_key_file`` for fly).
+    ``proxy_clock``: triggered when the flight phase is seen (link faults in flight time)."""
     spec = spec if spec is not None else load_mission(mission)
     if duration_s is not None:
         spec = spec.model_copy(update={"duration_s": float(duration_s)})
@@ -129,13 +145,14 @@ def fly_faulted(out_dir: Path, mission: Path = PAPER_CIRCLE, duration_s: float |
         link_faults = [(LinkFaults(seed=2 * i + 1), LinkFaults(seed=2 * i + 2))
                        for i in range(spec.n)]
     fb = FaultedBridge(setup, [gcs_base + i for i in range(spec.n)], tracker,
-                       link_faults=link_faults, vehicle_faults=vehicle_faults, notify=notify)
+                       link_faults=link_faults, vehicle_faults=vehicle_faults, notify=notify,
+                       clock=proxy_clock)
     flight = Flight(out_dir)
     fb.start()
     t0 = time.monotonic()
     proc = start_fly(mission, fb, out_dir, duration_s, extra)
-    watcher = threading.Thread(target=_watch_phases, args=(proc, out_dir, flight.phase_walls),
-                               daemon=True)
+    watcher = threading.Thread(target=_watch_phases, daemon=True,
+                               args=(proc, out_dir, flight.phase_walls, proxy_clock))
     watcher.start()
     helper = None
     if during is not None:
@@ -166,7 +183,8 @@ def fly_faulted(out_dir: Path, mission: Path = PAPER_CIRCLE, duration_s: float |
     return flight
 
 
-def _watch_phases(proc: subprocess.Popen, out_dir: Path, seen: dict[str, float]) -> None:
+def _watch_phases(proc: subprocess.Popen, out_dir: Path, seen: dict[str, float],
+                  clock: TriggerClock | None) -> None:
     path = out_dir / "events.jsonl"
     offset = 0
     while True:
@@ -185,6 +203,8 @@ def _watch_phases(proc: subprocess.Popen, out_dir: Path, seen: dict[str, float])
                     continue
                 if ev.get("event") == "phase":
                     seen.setdefault(ev["phase"], now)
+                    if ev["phase"] == "FLY" and clock is not None:
+                        clock.trigger()
         if done:
             return
         time.sleep(WATCH_S)
