@@ -8,13 +8,16 @@ gathers a ``Measurement`` and applies the ``Setpoints``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from gcs.control import ControllerState, ControlOutput
+from gcs.control.state_kernel import rotations_into
 from gcs.flatness import FlatModel, forward
+from gcs.flatness.forward import JETS, flat_jets, total_tension_singularity
 from gcs.link.thrust_model import ThrustModel
 from gcs.trajectory import Trajectory
 
@@ -68,21 +71,44 @@ class CycleResult:
 def rotations(quat: np.ndarray) -> np.ndarray:
     """(n, 4) unit quaternions (w, x, y, z), body FRD -> NED, to (n, 3, 3) matrices.
 
-    Scalar code: for a handful of vehicles per cycle it is several times faster than
-    array expressions (same result as ``gcs.control.quat_to_rotation``).
+    Compiled scalar code (``gcs.control.state_kernel``); the same result as
+    ``gcs.control.quat_to_rotation`` up to round-off (it normalizes by 2 / |quat|^2).
     """
-    out = []
-    for w, x, y, z in quat.tolist():
-        k = 2.0 / (w * w + x * x + y * y + z * z)
-        out.append([[1 - k * (y * y + z * z), k * (x * y - w * z), k * (x * z + w * y)],
-                    [k * (x * y + w * z), 1 - k * (x * x + z * z), k * (y * z - w * x)],
-                    [k * (x * z - w * y), k * (y * z + w * x), 1 - k * (x * x + y * y)]])
-    return np.array(out)
+    quat = np.asarray(quat, dtype=float)
+    R = np.empty((quat.shape[0], 3, 3))
+    rotations_into(quat, R)
+    return R
 
 
 def tilt_deg(R: np.ndarray) -> np.ndarray:
     """Angle between each body z axis and the vertical (deg), from (n, 3, 3) rotations."""
     return np.degrees(np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0)))
+
+
+class NominalReference:
+    """The vehicles' nominal positions x_Qi (eq. 1 on the forward flat map) for a load
+    jet: ``forward(jet, model).x_Q[:, 0]`` with the model's constants prepared once and
+    the work arrays reused (this runs every cycle, for the log)."""
+
+    def __init__(self, model: FlatModel) -> None:
+        self.model = model
+        n = model.n
+        self._m_l, self._g = float(model.load_mass), float(model.gravity)
+        self._consts = (np.asarray(model.quad_masses, dtype=float),
+                        np.asarray(model.cable_lengths, dtype=float), *model.angle_arrays())
+        self._e3g = np.array([0.0, 0.0, self._g])
+        self._work = (np.zeros((JETS, 3)), np.zeros((n, JETS, 3)), np.zeros((n, JETS)),
+                      np.zeros((n, JETS, 3)), np.zeros((n, 2, 3)))
+
+    def quad_positions(self, jet: np.ndarray) -> np.ndarray:
+        X = np.asarray(jet, dtype=float)
+        # anything unusual (bad shape, non-finite, singular) goes through ``forward``
+        if X.shape != (6, 3) or not math.isfinite(float(np.add.reduce(X, axis=None))) \
+                or total_tension_singularity(self._m_l * (self._e3g - X[2])) is not None:
+            return forward(X, self.model).x_Q[:, 0]
+        F, qd, Td, xQ, f = self._work
+        flat_jets(X, self._m_l, self._g, *self._consts, F, qd, Td, xQ, f)
+        return xQ[:, 0].copy()
 
 
 class ControlCycle:
@@ -99,6 +125,7 @@ class ControlCycle:
         self.controller = controller
         self.compensator = compensator
         self.flat_model = flat_model
+        self._nominal = NominalReference(flat_model) if flat_model is not None else None
         self.trajectory = trajectory
         self.thrust_models = list(thrust_models)
         self.recorder = recorder
@@ -117,8 +144,8 @@ class ControlCycle:
             state = self.compensator.predict(state)
         out: ControlOutput = self.controller.compute(state)
         thrust_n = np.asarray(out.thrust_n, dtype=float)
-        normalized = np.array([tm.normalized(float(T)) for tm, T in zip(self.thrust_models,
-                                                                        thrust_n, strict=True)])
+        normalized = np.array([tm.normalized(T) for tm, T in zip(self.thrust_models,
+                                                                 thrust_n.tolist(), strict=True)])
         sp = Setpoints(body_rates=np.asarray(out.body_rates, dtype=float), thrust_n=thrust_n,
                        thrust_normalized=normalized,
                        thrust_vectors=np.asarray(out.thrust_vectors, dtype=float))
@@ -128,8 +155,8 @@ class ControlCycle:
         x_ld = jet[0]
         # the vehicles' nominal references at t (the controller's own are at its
         # evaluation time, which the latency compensation puts ahead of t)
-        if self.flat_model is not None:
-            x_quad_ref = forward(jet, self.flat_model).x_Q[:, 0]
+        if self._nominal is not None:
+            x_quad_ref = self._nominal.quad_positions(jet)
         elif m.x_l is None:
             x_quad_ref = np.tile(x_ld, (m.n, 1))
         else:  # no flat model given: the controller's (at its evaluation time)

@@ -131,14 +131,14 @@ class _Interrupts:
 class BridgeProcess:
     """``cooplift bridge MISSION`` as a child process; ``stop`` sends it SIGINT."""
 
-    def __init__(self, mission: Path, lockstep: bool, ports: Ports,
+    def __init__(self, mission: Path, lockstep: bool, ports: Ports, log_path: Path,
                  ready_timeout_s: float = 30.0) -> None:
         argv = [sys.executable, "-m", "gcs", "bridge", str(mission),
                 "--lockstep" if lockstep else "--realtime", "--exit-with-parent",
                 "--port-base", str(ports.vehicle_base), "--gcs-port-base", str(ports.gcs_base),
                 "--mocap-port", str(ports.mocap)]
-        self.proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                     text=True)
+        self._log = log_path.open("w", encoding="utf-8")  # its stderr: never a full pipe
+        self.proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=self._log, text=True)
         self.argv = argv
         # its ports are bound once it prints its endpoints: only then can it hear us
         ready, _, _ = select.select([self.proc.stdout], [], [], ready_timeout_s)
@@ -158,14 +158,18 @@ class BridgeProcess:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait(timeout)
-        _out, err = self.proc.communicate()
+        self.proc.communicate()
+        self._log.close()
         if self.proc.returncode not in (0, -signal.SIGINT):
-            raise RuntimeError(f"bridge process exited {self.proc.returncode}: {err.strip()}")
+            tail = Path(self._log.name).read_text(encoding="utf-8").strip().splitlines()[-1:]
+            raise RuntimeError(f"bridge process exited {self.proc.returncode}: "
+                               f"{tail[0] if tail else 'no message'}")
 
 
 def _start_bridge(spec: MissionSpec, fv: FlyViews, options: FlyOptions, lockstep: bool) -> Any:
     if options.mission_path is not None:
-        return BridgeProcess(options.mission_path, lockstep, options.ports)
+        return BridgeProcess(options.mission_path, lockstep, options.ports,
+                             options.out_dir / "bridge.log")
     from sim_bridge.bridge import LOCKSTEP, REALTIME, Bridge
 
     bridge = Bridge(*bridge_setup(spec, fv, options.ports),
