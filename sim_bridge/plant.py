@@ -12,6 +12,7 @@ Each vehicle is in one of three input modes, held until changed:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -19,8 +20,18 @@ from numba import njit
 
 from .autopilot.rate_loop import RateLoopParams, rate_loop_step
 from .physics import CoupledSimulator, FreeState, PhysicsParams, SystemState
-from .physics.kernel import LOAD_WIDTH, OFF_F, OFF_OMEGA, OFF_QUAT, QUAD_WIDTH, evaluate, rk4_step
-from .physics.rotations import quat_from_matrix, quat_to_matrix, rotation_with_z_axis
+from .physics.kernel import (
+    LOAD_WIDTH,
+    OFF_DQ,
+    OFF_F,
+    OFF_OMEGA,
+    OFF_Q,
+    OFF_QUAT,
+    QUAD_WIDTH,
+    evaluate,
+    rk4_step,
+)
+from .physics.rotations import quat_to_matrix
 
 MODE_OFF, MODE_RATES, MODE_DIRECT = 0, 1, 2
 
@@ -52,6 +63,84 @@ def _advance(s, scal, qp, dt, has_load, tensions, modes, rows, mem, rate_sp, thr
     return steps, -1
 
 
+@njit(cache=True)
+def _snapshot(s, n, has_load, lengths):
+    """Copies of (x_quads, v_quads, quat, omega, x_l, v_l) from the flat state vector;
+    with a load x_Qi = x_l - l_i q_i (eq. 1), as ``SystemState.quad_positions``."""
+    xq = np.empty((n, 3))
+    vq = np.empty((n, 3))
+    quat = np.empty((n, 4))
+    omega = np.empty((n, 3))
+    xl = s[0:3].copy()
+    vl = s[3:6].copy()
+    for i in range(n):
+        b = LOAD_WIDTH + QUAD_WIDTH * i
+        for m in range(3):
+            if has_load:
+                xq[i, m] = xl[m] - lengths[i] * s[b + OFF_Q + m]
+                vq[i, m] = vl[m] - lengths[i] * s[b + OFF_DQ + m]
+            else:
+                xq[i, m] = s[b + OFF_Q + m]
+                vq[i, m] = s[b + OFF_DQ + m]
+            omega[i, m] = s[b + OFF_OMEGA + m]
+        for m in range(4):
+            quat[i, m] = s[b + OFF_QUAT + m]
+    return xq, vq, quat, omega, xl, vl
+
+
+@njit(cache=True)
+def _apply_thrust_vector(s, b, F):
+    """Set quad block ``b`` so that its thrust force is ``F`` (N, NED): body z axis along
+    -F, heading kept (``rotations.rotation_with_z_axis``: x_b is the heading projected
+    normal to z_b), the quaternion by Shepperd's method (``quat_from_matrix``, w >= 0),
+    rates zeroed, each rotor at |F| / 4. Returns |F|."""
+    T = math.sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2])
+    if T > 0.0:
+        w, x, y, z = s[b + OFF_QUAT], s[b + OFF_QUAT + 1], s[b + OFF_QUAT + 2], s[b + OFF_QUAT + 3]
+        yaw = math.atan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))
+        r = -F / T
+        r /= math.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
+        h0, h1 = math.cos(yaw), math.sin(yaw)
+        yb = np.array([-r[2] * h1, r[2] * h0, r[0] * h1 - r[1] * h0])  # r x heading
+        yb /= math.sqrt(yb[0] * yb[0] + yb[1] * yb[1] + yb[2] * yb[2])
+        xb = np.array([yb[1] * r[2] - yb[2] * r[1], yb[2] * r[0] - yb[0] * r[2],
+                       yb[0] * r[1] - yb[1] * r[0]])
+        R = np.empty((3, 3))
+        R[:, 0] = xb
+        R[:, 1] = yb
+        R[:, 2] = r
+        tr = R[0, 0] + R[1, 1] + R[2, 2]
+        qt = np.empty(4)
+        if tr > 0.0:
+            sq = 2.0 * math.sqrt(1.0 + tr)
+            qt[0] = 0.25 * sq
+            qt[1] = (R[2, 1] - R[1, 2]) / sq
+            qt[2] = (R[0, 2] - R[2, 0]) / sq
+            qt[3] = (R[1, 0] - R[0, 1]) / sq
+        else:
+            k = 0
+            if R[1, 1] > R[k, k]:
+                k = 1
+            if R[2, 2] > R[k, k]:
+                k = 2
+            i, j, m = k, (k + 1) % 3, (k + 2) % 3
+            sq = 2.0 * math.sqrt(1.0 + R[i, i] - R[j, j] - R[m, m])
+            qt[0] = (R[m, j] - R[j, m]) / sq
+            qt[1 + i] = 0.25 * sq
+            qt[1 + j] = (R[j, i] + R[i, j]) / sq
+            qt[1 + m] = (R[m, i] + R[i, m]) / sq
+        qt /= math.sqrt(qt[0] ** 2 + qt[1] ** 2 + qt[2] ** 2 + qt[3] ** 2)
+        if qt[0] < 0.0:
+            qt = -qt
+        for a in range(4):
+            s[b + OFF_QUAT + a] = qt[a]
+    for a in range(3):
+        s[b + OFF_OMEGA + a] = 0.0
+    for a in range(4):
+        s[b + OFF_F + a] = T / 4.0
+    return T
+
+
 class Plant:
     """Physics + per-vehicle PX4 rate loops (see the module docstring)."""
 
@@ -74,6 +163,7 @@ class Plant:
         self._thrust_sp = np.zeros(n)
         self._integrate = np.ones(n, dtype=np.bool_)
         self._direct = np.zeros((n, 4))
+        self._lengths = physics.cable_lengths  # the property builds a new array per call
 
     # --- inputs -------------------------------------------------------------------
     @property
@@ -109,17 +199,29 @@ class Plant:
         F = np.asarray(force_ned, dtype=float)
         if F.shape != (3,) or not np.all(np.isfinite(F)):
             raise ValueError(f"vehicle {i}: thrust vector must be 3 finite components")
-        T = float(np.linalg.norm(F))
-        s = self.sim._s  # the plant owns its simulator; edit the state in place
         b = LOAD_WIDTH + QUAD_WIDTH * i
-        if T > 0.0:
-            R = quat_to_matrix(s[b + OFF_QUAT : b + OFF_QUAT + 4])
-            yaw = np.arctan2(R[1, 0], R[0, 0])
-            s[b + OFF_QUAT : b + OFF_QUAT + 4] = quat_from_matrix(rotation_with_z_axis(-F / T, yaw))
-        s[b + OFF_OMEGA : b + OFF_OMEGA + 3] = 0.0
-        s[b + OFF_F : b + OFF_F + 4] = T / 4.0
+        # the plant owns its simulator: the state is edited in place (compiled: this
+        # runs for every vehicle every cycle of the ideal-thrust mission)
+        T = _apply_thrust_vector(self.sim._s, b, F)
         self._modes[i] = MODE_DIRECT
         self._direct[i] = T / 4.0
+
+    def set_rate_setpoints(self, body_rates: np.ndarray, thrust: np.ndarray) -> None:
+        """``set_rate_setpoint`` for every vehicle at once: body_rates (n, 3) FRD rad/s,
+        thrust (n,) normalized; integrators running."""
+        rates = np.asarray(body_rates, dtype=float)
+        thr = np.asarray(thrust, dtype=float)
+        n = self.n
+        # fast path once every vehicle is in rate mode; otherwise (mode switch, bad
+        # input: the per-vehicle call names the vehicle) one call per vehicle
+        if (rates.shape == (n, 3) and thr.shape == (n,) and bool(np.all(self._modes == MODE_RATES))
+                and math.isfinite(float(np.add.reduce(rates, axis=None) + np.add.reduce(thr)))):
+            self._rate_sp[:] = rates
+            np.clip(thr, 0.0, 1.0, out=self._thrust_sp)
+            self._integrate[:] = True
+            return
+        for i in range(n):
+            self.set_rate_setpoint(i, rates[i], float(thr[i]))
 
     def set_motors_off(self, i: int) -> None:
         self._modes[i] = MODE_OFF
@@ -151,6 +253,13 @@ class Plant:
     @property
     def tensions(self) -> np.ndarray:
         return self.sim.tensions
+
+    def snapshot(self) -> tuple[np.ndarray, ...]:
+        """Copies of (x_quads (n, 3), v_quads (n, 3), quat (n, 4), omega (n, 3), x_l (3,),
+        v_l (3,)) in one compiled pass; x_l, v_l are None without a load."""
+        has_load = self.physics.has_load
+        xq, vq, quat, omega, xl, vl = _snapshot(self.sim._s, self.n, has_load, self._lengths)
+        return (xq, vq, quat, omega, xl, vl) if has_load else (xq, vq, quat, omega, None, None)
 
     def quad_positions(self) -> np.ndarray:
         return self.state.quad_positions(self.physics.cable_lengths)

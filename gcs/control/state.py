@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .state_kernel import all_finite2, cables_from_positions
+
 _UNIT_TOL = 1e-6
 
 
@@ -121,10 +123,21 @@ class ControllerState:
                        v_Q: np.ndarray, R: np.ndarray, omega: np.ndarray) -> ControllerState:
         """Load and vehicle positions (motion capture): q_i = normalize(x_l - x_Qi), and
         dq_i the tangent part of the relative velocity over the measured distance."""
-        x_l = np.asarray(x_l, dtype=float)
-        v_l = np.asarray(v_l, dtype=float)
-        x_Q = np.asarray(x_Q, dtype=float)
-        v_Q = np.asarray(v_Q, dtype=float)
+        x_l = np.array(x_l, dtype=float)
+        v_l = np.array(v_l, dtype=float)
+        x_Q = np.array(x_Q, dtype=float)
+        v_Q = np.array(v_Q, dtype=float)
+        R = np.array(R, dtype=float)
+        omega = np.array(omega, dtype=float)
+        n = x_Q.shape[0] if x_Q.ndim == 2 else -1
+        # per-cycle fast path: one compiled pass computes q, dq and checks finiteness;
+        # anything unusual goes through the validated constructor for its precise error
+        if (x_l.shape == v_l.shape == (3,) and x_Q.shape == v_Q.shape == omega.shape == (n, 3)
+                and R.shape == (n, 3, 3) and math.isfinite(float(t))):
+            q = np.empty((n, 3))
+            dq = np.empty((n, 3))
+            if cables_from_positions(x_l, v_l, x_Q, v_Q, q, dq) and all_finite2(R, omega):
+                return cls.trusted(t, R, omega, x_l, v_l, q, dq, x_Q, v_Q)
         rel = x_l[None, :] - x_Q
         dist = np.linalg.norm(rel, axis=1)
         if np.any(dist <= 0.0):
@@ -141,13 +154,22 @@ class ControllerState:
         """Build without validation, for states the controller computed itself
         (the latency prediction); every array must already have the right shape."""
         obj = object.__new__(cls)
-        for name, value in (("t", float(t)), ("R", R), ("omega", omega), ("x_l", x_l),
-                            ("v_l", v_l), ("q", q), ("dq", dq), ("x_Q", x_Q), ("v_Q", v_Q)):
-            object.__setattr__(obj, name, value)
+        # the frozen dataclass keeps its fields in __dict__: one update instead of nine
+        # object.__setattr__ calls (this runs once or twice per control cycle)
+        obj.__dict__.update(t=float(t), R=R, omega=omega, x_l=x_l, v_l=v_l, q=q, dq=dq,
+                            x_Q=x_Q, v_Q=v_Q)
         return obj
 
     @classmethod
     def from_vehicles(cls, t: float, x_Q: np.ndarray, v_Q: np.ndarray, R: np.ndarray,
                       omega: np.ndarray) -> ControllerState:
         """No load (free-flying-quad)."""
+        x_Q = np.array(x_Q, dtype=float)
+        v_Q = np.array(v_Q, dtype=float)
+        R = np.array(R, dtype=float)
+        omega = np.array(omega, dtype=float)
+        n = x_Q.shape[0] if x_Q.ndim == 2 else -1
+        if (x_Q.shape == v_Q.shape == omega.shape == (n, 3) and R.shape == (n, 3, 3)
+                and math.isfinite(float(t)) and all_finite2(x_Q, v_Q) and all_finite2(R, omega)):
+            return cls.trusted(t, R, omega, None, None, None, None, x_Q, v_Q)
         return cls(t=t, R=R, omega=omega, x_Q=x_Q, v_Q=v_Q)

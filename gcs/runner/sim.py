@@ -11,8 +11,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
-
 from sim_bridge.physics import NonFiniteStateError, SlackCableError
 
 from .clock import Clock
@@ -41,28 +39,19 @@ class SimResult:
 
 def measure(plant: object) -> Measurement:
     """The plant's true state as a Measurement (perfect sensing in ``sim``)."""
-    state = plant.state  # one snapshot (each property access copies the state)
-    has_load = plant.physics.has_load
-    lengths = plant.physics.cable_lengths
-    return Measurement(
-        t=plant.time,
-        x_quads=state.quad_positions(lengths),
-        v_quads=state.quad_velocities(lengths),
-        quat=np.asarray(state.quat),
-        omega=np.asarray(state.omega),
-        x_l=np.asarray(state.x_l) if has_load else None,
-        v_l=np.asarray(state.v_l) if has_load else None,
-        tensions=plant.tensions if has_load else None,
-    )
+    x_quads, v_quads, quat, omega, x_l, v_l = plant.snapshot()  # one compiled copy
+    return Measurement(t=plant.time, x_quads=x_quads, v_quads=v_quads, quat=quat,
+                       omega=omega, x_l=x_l, v_l=v_l,
+                       tensions=plant.tensions if plant.physics.has_load else None)
 
 
 def apply(plant: object, sp: Setpoints, ideal_thrust: bool) -> None:
-    for i in range(plant.n):
-        if ideal_thrust:
+    if ideal_thrust:
+        for i in range(plant.n):
             # the force on quad i is minus the commanded T_Qi r_Qi
             plant.set_thrust_vector(i, -sp.thrust_vectors[i])
-        else:
-            plant.set_rate_setpoint(i, sp.body_rates[i], float(sp.thrust_normalized[i]))
+    else:
+        plant.set_rate_setpoints(sp.body_rates, sp.thrust_normalized)
 
 
 def _one_cycle(plant: object, cycle: ControlCycle, ideal_thrust: bool, steps: int) -> str | None:
