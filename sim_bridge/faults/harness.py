@@ -100,12 +100,15 @@ def _sign_tracker(runtime) -> None:
 
 class FaultedBridge:
     """See the module docstring. ``link_faults``: per vehicle ``(uplink, downlink)``, or
-    None for no proxies (the bridge sends straight to ``gcs_ports``)."""
+    None for no proxies (the bridge sends straight to ``gcs_ports``). ``tracker_faults``:
+    ``(uplink, downlink)`` of a proxy for the load tracker too (its ``proxies`` entry
+    comes last), or None (straight)."""
 
     def __init__(self, setup: tuple, gcs_ports: Sequence[int], tracker_port: int | None,
                  link_faults: Sequence[tuple[LinkFaults, LinkFaults]] | None = None,
                  vehicle_faults: Sequence[VehicleFault] = (), clock_mode: str = REALTIME,
-                 notify: bool = False, clock: Clock | None = None) -> None:
+                 notify: bool = False, clock: Clock | None = None,
+                 tracker_faults: tuple[LinkFaults, LinkFaults] | None = None) -> None:
         config, physics, rate_loops, state = setup
         n = len(config.autopilots)
         if len(gcs_ports) != n:
@@ -128,7 +131,15 @@ class FaultedBridge:
                     for i, ap in enumerate(config.autopilots))
         mocap = config.mocap
         if mocap is not None and tracker_port is not None:
-            mocap = replace(mocap, remote_port=tracker_port, host=LOOPBACK)
+            mocap_remote = tracker_port
+            if tracker_faults is not None:  # the tracker's datagrams through a proxy too
+                up, down = tracker_faults
+                proxy = LinkFaultProxy(ProxyConfig(
+                    listen=(LOOPBACK, 0), forward=(LOOPBACK, mocap.port),
+                    ground=(LOOPBACK, tracker_port), uplink=up, downlink=down), self.clock)
+                self.proxies.append(proxy)
+                mocap_remote = proxy.listen_address[1]
+            mocap = replace(mocap, remote_port=mocap_remote, host=LOOPBACK)
         self.setup = (replace(config, autopilots=aps, mocap=mocap), physics, rate_loops, state)
         self.vehicle_urls = [f"udpin://{LOOPBACK}:{p}" for p in gcs_ports]
         self.tracker_url = f"udpin://{LOOPBACK}:{tracker_port}" if tracker_port else None

@@ -105,9 +105,11 @@ def mission_setup(spec: MissionSpec) -> tuple[tuple, int]:
 
 
 def start_fly(mission: Path, fb: FaultedBridge, out_dir: Path, duration_s: float | None,
-              extra: tuple[str, ...] = ()) -> subprocess.Popen:
-    cmd = [sys.executable, "-m", "gcs", "fly", str(mission), "--quiet", "--no-plots",
-           "--out", str(out_dir)]
+              extra: tuple[str, ...] = (), launcher: tuple[str, ...] | None = None
+              ) -> subprocess.Popen:
+    """``launcher``: the command that stands for ``python -m gcs`` (a diagnostic variant)."""
+    prefix = list(launcher) if launcher is not None else [sys.executable, "-m", "gcs"]
+    cmd = [*prefix, "fly", str(mission), "--quiet", "--no-plots", "--out", str(out_dir)]
     for url in fb.vehicle_urls:
         cmd += ["--connect", url]
     if fb.tracker_url:
@@ -124,7 +126,9 @@ def fly_faulted(out_dir: Path, mission: Path = PAPER_CIRCLE, duration_s: float |
                 extra: tuple[str, ...] = (), signal_at_s: tuple[float, int] | None = None,
                 spec: MissionSpec | None = None,
                 during: Callable[[FaultedBridge, Flight], None] | None = None,
-                key: bytes | None = None, proxy_clock: TriggerClock | None = None) -> Flight:
+                key: bytes | None = None, proxy_clock: TriggerClock | None = None,
+                tracker_faults: tuple[LinkFaults, LinkFaults] | None = None,
+                launcher: tuple[str, ...] | None = None) -> Flight:
     """Fly ``mission`` through proxies with ``link_faults`` (None: none at all).
 
     ``signal_at_s``: (wall seconds after the flight phase began, signal) to send to the
@@ -146,11 +150,11 @@ def fly_faulted(out_dir: Path, mission: Path = PAPER_CIRCLE, duration_s: float |
                        for i in range(spec.n)]
     fb = FaultedBridge(setup, [gcs_base + i for i in range(spec.n)], tracker,
                        link_faults=link_faults, vehicle_faults=vehicle_faults, notify=notify,
-                       clock=proxy_clock)
+                       clock=proxy_clock, tracker_faults=tracker_faults)
     flight = Flight(out_dir)
     fb.start()
     t0 = time.monotonic()
-    proc = start_fly(mission, fb, out_dir, duration_s, extra)
+    proc = start_fly(mission, fb, out_dir, duration_s, extra, launcher)
     watcher = threading.Thread(target=_watch_phases, daemon=True,
                                args=(proc, out_dir, flight.phase_walls, proxy_clock))
     watcher.start()
