@@ -124,20 +124,23 @@ class FlightRunner(PhaseLogic):
         self.pacer.attach(self.link)
         self.events.emit(self.now(), "phase", phase=Phase.CONNECT.value, previous=None,
                          reason="start", mission=self.plan.mission)
-        report = self._discover()
-        self.events.emit(self.now(), "discovery", ok=report.ok, report=str(report))
-        if not report.ok:
-            self._finish(EXIT_LINK, "link: " + "; ".join(report.problems))
-            self.result.link_problems = list(report.problems)
-            return self.result
-        self._enter(Phase.PREFLIGHT, "every vehicle found")
         try:
+            report = self._discover()
+            self.events.emit(self.now(), "discovery", ok=report.ok, report=str(report))
+            if not report.ok:
+                self._finish(EXIT_LINK, "link: " + "; ".join(report.problems))
+                self.result.link_problems = list(report.problems)
+                return self.result
+            self._enter(Phase.PREFLIGHT, "every vehicle found")
             while self.result is None:
                 self._cycle()
         except KeyboardInterrupt:  # a second Ctrl-C: still tell every vehicle, wait for none
-            seq = AbortSequence(self.link, self.plan.abort, self.events, self.wall, self.t0)
-            seq.fire_only(self.clock.now())
-            self._finish(EXIT_ABORTED, self._abort_reason or "operator abort (hard exit)")
+            if self.result is None:
+                if self.phase not in (Phase.CONNECT, Phase.PREFLIGHT):
+                    seq = AbortSequence(self.link, self.plan.abort, self.events, self.wall,
+                                        self.t0)
+                    seq.fire_only(self.clock.now())
+                self._finish(EXIT_ABORTED, self._abort_reason or "operator abort (hard exit)")
         return self.result
 
     def _discover(self):  # -> gcs.link.DiscoveryReport
@@ -161,6 +164,9 @@ class FlightRunner(PhaseLogic):
             self.monitor.observe(self.now(), m)
         if self.phase in MONITORED or self.phase is Phase.PREFLIGHT:
             reason = self._watch(m, now)
+            if reason is not None and self.phase is Phase.PREFLIGHT:
+                self._finish(EXIT_ABORTED, f"{reason} before any command")  # nothing to undo
+                return
             if reason is not None:
                 self._start_abort(reason)
         ticked: set[int] = set()
