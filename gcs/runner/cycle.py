@@ -82,7 +82,8 @@ def rotations(quat: np.ndarray) -> np.ndarray:
 
 def tilt_deg(R: np.ndarray) -> np.ndarray:
     """Angle between each body z axis and the vertical (deg), from (n, 3, 3) rotations."""
-    return np.degrees(np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0)))
+    # np.minimum/np.maximum: the same values as np.clip without its Python-level overhead
+    return np.degrees(np.arccos(np.minimum(np.maximum(R[:, 2, 2], -1.0), 1.0)))
 
 
 class NominalReference:

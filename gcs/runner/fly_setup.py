@@ -18,7 +18,7 @@ import numpy as np
 
 from gcs.link import LinkConfig, LoadTrackerEndpoint, ThrustModel, VehicleEndpoint
 from gcs.mission import MissionSpec, views
-from gcs.mission.preflight import preflight
+from gcs.mission.preflight import flat_model, preflight
 from gcs.runner.latency import ResponseModel
 from gcs.runner.monitor import SafetyLimits
 from sim_bridge.autopilot.config import AutopilotConfig
@@ -52,6 +52,7 @@ class FlyViews:
     rate_loops: list[Any]
     initial_state: Any
     feasibility_problem: str | None
+    flat_model: Any = None  # the controller's flat model: nominal vehicle references logged
 
 
 def fly_views(spec: MissionSpec) -> FlyViews:
@@ -74,7 +75,8 @@ def fly_views(spec: MissionSpec) -> FlyViews:
         thrust_models=views.thrust_models(spec), limits=views.safety_limits(spec),
         response=views.response_model(spec), physics=physics,
         rate_loops=views.rate_loop_params(spec), initial_state=state,
-        feasibility_problem=None if report.feasible else report.first_violation)
+        feasibility_problem=None if report.feasible else report.first_violation,
+        flat_model=None if spec.load is None else flat_model(spec, believed=True))
 
 
 # PX4 onboard-link streams fly does not read (-1 stops them on that link only); the

@@ -51,15 +51,21 @@ class CycleRecord:
     lyapunov: tuple[float, float, float, float]  # load, cable, inner, total
 
     def row(self) -> list[float]:
-        """Values in ``columns(n)`` order (one concatenation: this runs every cycle)."""
+        """Values in ``columns(n)`` order (plain list building: this runs every cycle and
+        the arrays are tiny, where each numpy call costs more than the data)."""
         e = self.x_l - self.x_ld
-        return np.concatenate([
-            [self.t], self.x_l, self.x_ld, e, [math.sqrt(float(e @ e))], self.tensions,
-            np.column_stack([self.thrust_n, self.thrust_normalized]).ravel(),
-            np.ravel(self.body_rates),
-            np.hstack([self.x_quad, self.x_quad_ref]).ravel(),
-            self.tilt_deg, self.lyapunov,
-        ]).tolist()
+        out = [float(self.t), *self.x_l.tolist(), *self.x_ld.tolist(), *e.tolist(),
+               math.sqrt(float(e @ e)), *self.tensions.tolist()]
+        for thrust, norm in zip(self.thrust_n.tolist(), self.thrust_normalized.tolist(),
+                                strict=True):
+            out += (thrust, norm)
+        out += np.ravel(self.body_rates).tolist()
+        for x, ref in zip(self.x_quad.tolist(), self.x_quad_ref.tolist(), strict=True):
+            out += x
+            out += ref
+        out += self.tilt_deg.tolist()
+        out += map(float, self.lyapunov)
+        return out
 
 
 class Recorder:
@@ -70,19 +76,22 @@ class Recorder:
         self.header = columns(n)
         self.rows: list[list[float]] = []
         self._file: IO[str] | None = None
-        self._writer = None
+        self._row_format = ""
         if csv_path is not None:
             csv_path.parent.mkdir(parents=True, exist_ok=True)
             self._file = csv_path.open("w", newline="", encoding="utf-8")
-            self._writer = csv.writer(self._file)
-            self._writer.writerow(self.header)
+            writer = csv.writer(self._file)
+            writer.writerow(self.header)
             self._file.flush()
+            # what csv.writer makes of ``f"{v:.9g}"`` fields (nothing to quote), in one
+            # preformatted string per row
+            self._row_format = ",".join(["%.9g"] * len(self.header)) + writer.dialect.lineterminator
 
     def write(self, record: CycleRecord) -> None:
         row = record.row()
         self.rows.append(row)
-        if self._writer is not None:
-            self._writer.writerow([f"{v:.9g}" for v in row])
+        if self._file is not None:
+            self._file.write(self._row_format % tuple(row))
             self._file.flush()
 
     def array(self) -> np.ndarray:
