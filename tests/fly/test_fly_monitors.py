@@ -129,3 +129,22 @@ def test_vehicle_leaving_offboard_by_itself_aborts(tmp_path) -> None:
     assert r.abort_reason.startswith("quad1: left OFFBOARD (now POSCTL"), r.abort_reason
     assert r.tau < 2.1  # seen on the next 1 Hz heartbeat
     assert out.bridge.engine.autopilots[0].mode is Mode.AUTO_LAND
+
+
+def test_slack_cable_seen_by_the_tracker_aborts(tmp_path) -> None:
+    def load_rises(runner) -> None:  # the tracked load jumps 0.2 m up: the cables cannot be taut
+        tracker = runner.bridge.engine.tracker
+        update = tracker.update
+
+        def shifted(now_us, x_l, v_l):
+            return update(now_us, None if x_l is None else x_l + [0.0, 0.0, -0.2], v_l)
+
+        tracker.update = shifted
+
+    hook, done = _at(2.0, load_rises)
+    out = fly_mission(MISSIONS / "paper-circle.yaml", tmp_path, duration_s=6.0, on_cycle=hook)
+    r = out.result
+    assert done and r.exit_code == 1
+    assert r.abort_reason.startswith("cable ") and "slack" in r.abort_reason, r.abort_reason
+    assert 2.0 < r.tau < 2.1
+    _abort_sent_to_all(out, 2)
