@@ -148,3 +148,21 @@ def test_slack_cable_seen_by_the_tracker_aborts(tmp_path) -> None:
     assert r.abort_reason.startswith("cable ") and "slack" in r.abort_reason, r.abort_reason
     assert 2.0 < r.tau < 2.1
     _abort_sent_to_all(out, 2)
+
+
+def test_arm_refusal_is_reported_in_px4_words(tmp_path) -> None:
+    path = mission_variant(tmp_path, "free-flying-quad", duration_s=3.0,
+                           initial={"ground_start": True})
+
+    def unhealthy(runner) -> None:  # just before the ARM goes out: pre-arm checks fail
+        if runner.phase.value == "ARM" and runner._arm_todo:
+            ap = runner.bridge.engine.autopilots[0]
+            assert ap.params.set("COM_OF_LOSS_T", 0.001)  # every keep-alive is now stale
+
+    out = fly_mission(path, tmp_path / "out", on_cycle=unhealthy)
+    r = out.result
+    assert r.exit_code == 1
+    assert r.abort_reason.startswith("ARM refused: quad1: COMPONENT_ARM_DISARM refused "
+                                     "(TEMPORARILY_REJECTED: Arming denied: Resolve system "
+                                     "health failures first)"), r.abort_reason
+    assert not out.bridge.engine.autopilots[0].armed
