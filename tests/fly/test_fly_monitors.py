@@ -166,3 +166,14 @@ def test_arm_refusal_is_reported_in_px4_words(tmp_path) -> None:
                                      "(TEMPORARILY_REJECTED: Arming denied: Resolve system "
                                      "health failures first)"), r.abort_reason
     assert not out.bridge.engine.autopilots[0].armed
+
+
+def test_load_error_beyond_the_limit_aborts(tmp_path) -> None:
+    # the paper's start is 4.1 m from the reference: a 3 m limit trips at once
+    path = mission_variant(tmp_path, "paper-circle", duration_s=3.0,
+                           monitor={"max_load_error_m": 3.0})
+    out = fly_mission(path, tmp_path / "out")
+    r = out.result
+    assert r.exit_code == 1 and r.abort_reason.startswith("load error 4.123 m above"), r
+    assert r.tau == 0.0  # on the engaging cycle
+    _abort_sent_to_all(out, 2)
