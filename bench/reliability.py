@@ -86,6 +86,8 @@ def run_cell(out: Path, loss_pct: float, delay_ms: float, duration_s: float,
         "telemetry_gaps": m.get("telemetry_gaps"),
         "setpoints_after_abort": after_n, "stream_after_abort_s": round(after_s, 3),
         "wall_s": round(flight.wall_s, 1), "out": str(cell),
+        # the bridge's taut-cable model broke (a real slack cable): the plant froze
+        "engine_fault": flight.bridge.get("engine_fault"),
     }
 
 
@@ -99,7 +101,8 @@ def outcome(r: dict) -> str:
     if r["completed"]:
         return "completed"
     reason = " ".join(str(r["abort_reason"]).split())
-    return f"aborted ({reason[:60]})"
+    sim = "; in the simulator a cable went slack" if r.get("engine_fault") else ""
+    return f"aborted ({reason[:60]}{sim})"
 
 
 def table(rows: list[dict]) -> str:
