@@ -54,7 +54,6 @@ def _serve(setup: tuple, clock_mode: str, faults: tuple[VehicleFault, ...], noti
     # CLOCK_MONOTONIC is one clock for every process of the machine: setpoint arrivals
     # compare with the parent's (and the ground station's) event times
     audit = LinkAudit.install(bridge.runtime, notify=notify, wall=time.monotonic)
-    _sign_tracker(bridge.runtime)
     def first_setpoint() -> float | None:  # vehicle faults count from the stream's start
         starts = [c.first_setpoint_s for c in audit.counts if c.first_setpoint_s is not None]
         return min(starts) if starts else None
@@ -79,23 +78,6 @@ def _serve(setup: tuple, clock_mode: str, faults: tuple[VehicleFault, ...], noti
                         "engine_fault": rt.engine.fault, "sim_time_s": rt.engine.now,
                         "modes": [(ap.mode.name, ap.armed) for ap in rt.engine.autopilots],
                         "error": error}))
-
-
-def _sign_tracker(runtime) -> None:
-    """Sign the load tracker's frames with the vehicles' key, when they have one.
-
-    The bridge's tracker does not sign, and a ground station with a key drops its
-    unsigned ODOMETRY (PX4's policy: only HEARTBEAT and radio ids pass unsigned); a
-    signed lab would sign its motion-capture bridge too."""
-    from ..autopilot.mavlink_io import LinkCodec
-    from ..autopilot.signing import SIGNING_EPOCH_UNIX_S, SigningConfig
-
-    keys = {ap.signing_key for ap in runtime.config.autopilots}
-    ep, mc = runtime.endpoints.mocap, runtime.config.mocap
-    if ep is None or mc is None or keys == {None} or len(keys) != 1:
-        return
-    ts = int((time.time() - SIGNING_EPOCH_UNIX_S) * 1e5)
-    ep.codec = LinkCodec(mc.sysid, mc.compid, SigningConfig(keys.pop(), 0, ts))
 
 
 class FaultedBridge:
@@ -140,6 +122,11 @@ class FaultedBridge:
                 self.proxies.append(proxy)
                 mocap_remote = proxy.listen_address[1]
             mocap = replace(mocap, remote_port=mocap_remote, host=LOOPBACK)
+        keys = {ap.signing_key for ap in config.autopilots}
+        if mocap is not None and mocap.signing_key is None and len(keys) == 1 and None not in keys:
+            # a keyed ground station drops unsigned ODOMETRY: a signed lab signs its
+            # motion-capture bridge with the vehicles' key too
+            mocap = replace(mocap, signing_key=next(iter(keys)))
         self.setup = (replace(config, autopilots=aps, mocap=mocap), physics, rate_loops, state)
         self.vehicle_urls = [f"udpin://{LOOPBACK}:{p}" for p in gcs_ports]
         self.tracker_url = f"udpin://{LOOPBACK}:{tracker_port}" if tracker_port else None

@@ -7,9 +7,9 @@ timestamp *before* comparing signatures. So one frame with a wrong signature, th
 victim's stream id and a timestamp an hour ahead makes every later genuine frame
 "old": the link is dead (the vehicle's offboard stream, or the ground station's
 telemetry). Both the emulated autopilots and the ground station decode with
-pymavlink, so both are exposed; the tests are strict xfails until a fix (verify the
-signature before touching ``stream_timestamps``, e.g. a ``check_signature``
-override in the codecs' setup).
+pymavlink. The bridge verifies first since sim_bridge/autopilot/signing.py's fix;
+the ground station's test is a strict xfail until the same fix there (verify the
+signature before touching ``stream_timestamps``).
 """
 
 from __future__ import annotations
@@ -61,9 +61,6 @@ def test_forged_frame_is_rejected_and_genuine_ones_pass_before_it() -> None:
     assert codec.decode(forged) == []
 
 
-@pytest.mark.xfail(strict=True, reason="pymavlink stores the stream timestamp before the "
-                   "signature check: a forged future timestamp locks the ground station out "
-                   "of the emulated autopilot (sim_bridge/autopilot/signing.py)")
 def test_bridge_link_survives_a_forged_future_timestamp() -> None:
     now = signing_timestamp(time.time())
     codec = LinkCodec(1, 1, SigningConfig(KEY, 0, now))

@@ -56,8 +56,8 @@ def _assert_key_nowhere(key: bytes, out_dir: Path, *texts: str) -> None:
 
 
 UNSIGNED_TRACKER = pytest.mark.xfail(strict=True, reason=(
-    "the embedded bridge's load tracker does not sign (sim_bridge MocapConfig has no key, "
-    "gcs/runner/fly_setup.bridge_setup passes none) and the keyed ground station drops its "
+    "the embedded bridge's load tracker does not sign: gcs/runner/fly_setup.bridge_setup "
+    "does not pass the key to MocapConfig.signing_key, and the keyed ground station drops "
     "unsigned ODOMETRY: 'preflight: no fresh telemetry from load'"))
 
 
