@@ -86,10 +86,12 @@ class LockstepPacer:
     step_s: the bridge's lockstep step (the control period). stall_timeout_s: wall
     time to wait for a step marker before advancing the clock without one.
     partial_grace_s: wall time the other vehicles' markers get once one arrived.
+    Both are long against a step (a busy machine must not cost determinism) and
+    short against the monitors' timeouts (a dead bridge still trips them at once).
     """
 
-    def __init__(self, step_s: float, stall_timeout_s: float = 0.25,
-                 partial_grace_s: float = 0.05, wall: Clock | None = None) -> None:
+    def __init__(self, step_s: float, stall_timeout_s: float = 1.0,
+                 partial_grace_s: float = 0.2, wall: Clock | None = None) -> None:
         if not step_s > 0 or not stall_timeout_s > 0 or not partial_grace_s > 0:
             raise ValueError("lockstep: step_s, stall_timeout_s and partial_grace_s must be > 0")
         self.step_s = step_s
