@@ -93,7 +93,11 @@ def _apply_thrust_vector(s, b, F):
     """Set quad block ``b`` so that its thrust force is ``F`` (N, NED): body z axis along
     -F, heading kept (``rotations.rotation_with_z_axis``: x_b is the heading projected
     normal to z_b), the quaternion by Shepperd's method (``quat_from_matrix``, w >= 0),
-    rates zeroed, each rotor at |F| / 4. Returns |F|."""
+    rates zeroed, each rotor at |F| / 4. Returns |F|, or -1 (state untouched) if F is
+    not finite."""
+    for a in range(3):
+        if not math.isfinite(F[a]):
+            return -1.0
     T = math.sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2])
     if T > 0.0:
         w, x, y, z = s[b + OFF_QUAT], s[b + OFF_QUAT + 1], s[b + OFF_QUAT + 2], s[b + OFF_QUAT + 3]
@@ -139,6 +143,25 @@ def _apply_thrust_vector(s, b, F):
     for a in range(4):
         s[b + OFF_F + a] = T / 4.0
     return T
+
+
+@njit(cache=True)
+def _hold_rates(modes, rate_sp, thrust_sp, integrate, rates, thrust):
+    """Every vehicle already in rate mode and finite input: hold the setpoints (thrust
+    clipped to [0, 1]) and return True; otherwise change nothing and return False."""
+    n = modes.shape[0]
+    for i in range(n):
+        if modes[i] != MODE_RATES or not math.isfinite(thrust[i]):
+            return False
+        for a in range(3):
+            if not math.isfinite(rates[i, a]):
+                return False
+    for i in range(n):
+        for a in range(3):
+            rate_sp[i, a] = rates[i, a]
+        thrust_sp[i] = min(max(thrust[i], 0.0), 1.0)
+        integrate[i] = True
+    return True
 
 
 class Plant:
@@ -197,12 +220,12 @@ class Plant:
     def set_thrust_vector(self, i: int, force_ned: np.ndarray) -> None:
         """Apply the thrust force ``-T r`` (N, NED) to vehicle i at once, keeping its heading."""
         F = np.asarray(force_ned, dtype=float)
-        if F.shape != (3,) or not np.all(np.isfinite(F)):
-            raise ValueError(f"vehicle {i}: thrust vector must be 3 finite components")
         b = LOAD_WIDTH + QUAD_WIDTH * i
         # the plant owns its simulator: the state is edited in place (compiled: this
         # runs for every vehicle every cycle of the ideal-thrust mission)
-        T = _apply_thrust_vector(self.sim._s, b, F)
+        T = _apply_thrust_vector(self.sim._s, b, F) if F.shape == (3,) else -1.0
+        if T < 0.0:
+            raise ValueError(f"vehicle {i}: thrust vector must be 3 finite components")
         self._modes[i] = MODE_DIRECT
         self._direct[i] = T / 4.0
 
@@ -212,13 +235,10 @@ class Plant:
         rates = np.asarray(body_rates, dtype=float)
         thr = np.asarray(thrust, dtype=float)
         n = self.n
-        # fast path once every vehicle is in rate mode; otherwise (mode switch, bad
-        # input: the per-vehicle call names the vehicle) one call per vehicle
-        if (rates.shape == (n, 3) and thr.shape == (n,) and bool(np.all(self._modes == MODE_RATES))
-                and math.isfinite(float(np.add.reduce(rates, axis=None) + np.add.reduce(thr)))):
-            self._rate_sp[:] = rates
-            np.clip(thr, 0.0, 1.0, out=self._thrust_sp)
-            self._integrate[:] = True
+        # compiled fast path once every vehicle is in rate mode; otherwise (mode switch,
+        # bad input: the per-vehicle call names the vehicle) one call per vehicle
+        if rates.shape == (n, 3) and thr.shape == (n,) and _hold_rates(
+                self._modes, self._rate_sp, self._thrust_sp, self._integrate, rates, thr):
             return
         for i in range(n):
             self.set_rate_setpoint(i, rates[i], float(thr[i]))

@@ -6,7 +6,7 @@ import numpy as np
 
 from gcs.flatness.frame import tension_ratios
 
-from .cooperative_law import D_VCABLE, D_VLOAD, outer_loop
+from .cooperative_law import DIAG_WIDTH, outer_loop
 from .filters import DirtyDerivative, tangent
 from .inner_loop import backstepping_rates, rate_law, thrust_direction
 from .output import ControlOutput, LyapunovValues, Reference
@@ -43,11 +43,15 @@ class CooperativeLaw:
         self.ideal = config.kind == "cooperative-ideal-thrust"
         self.analytic = config.cable_direction_derivative == "analytic"
         self.analytic_r = config.r_star_derivative == "analytic"
+        self.need_fdot = self.analytic and self.analytic_r and not self.ideal
+        self.backstepping = config.inner_loop_law == "backstepping" and not self.ideal
+        self._l_col = self.l[:, None]
+        self._eps_fz = 1e-9 * self.m_l * config.gravity
         self._f = np.zeros((n, 2, 3))
         self._qd = np.zeros((n, 4, 3))
         self._Td = np.zeros((n, 4))
         self._ew = np.zeros((n, 3))
-        self._diag = np.zeros(2)
+        self._diag = np.zeros(DIAG_WIDTH)
         self._qd_ext = np.zeros((n, 3, 3))
         self._rstar = np.zeros((n, 3))
         self._rsdot = np.zeros((n, 3))
@@ -76,22 +80,21 @@ class CooperativeLaw:
                 "(Assumption 1)") from None
 
     def compute(self, st: ControllerState) -> ControlOutput:
-        if not st.has_load:
+        if st.x_l is None:
             raise ValueError("state.x_l: the cooperative controller needs the load state")
         t = st.t
         X = self.traj.jet(t)
-        need_fdot = self.analytic and self.analytic_r and not self.ideal
         if not self.analytic:  # the paper's option: filtered q_id', q_id''
             self._outer(X, st, False, False)
             qd0 = self._qd[:, 0].copy()
             d1 = tangent(self._filters[0].update(qd0, t), qd0)
             self._qd_ext[:, 1] = d1
             self._qd_ext[:, 2] = self._filters[1].update(d1, t)
-        self._outer(X, st, self.analytic, need_fdot)
+        self._outer(X, st, self.analytic, self.need_fdot)
         f = self._f
-        Fz = float(self._Td[:, 0] @ self._qd[:, 0, 2])  # vertical part of sum T_id q_id
+        v_load, v_cable, Fz, finite = self._diag.tolist()  # Fz: vertical part of sum T_id q_id
         # relative round-off floor: F = 0 exactly is the singular point itself
-        if not (np.all(np.isfinite(f[:, 0])) and Fz > 1e-9 * self.m_l * self.config.gravity):
+        if not (finite and Fz > self._eps_fz):
             raise SingularReferenceError(
                 f"t = {t:.3f} s: commanded total tension has no downward part "
                 f"({Fz:.3g} N; Assumption 1): the cables cannot hold the load")
@@ -99,31 +102,25 @@ class CooperativeLaw:
         if not self.analytic_r and not self.ideal:
             self._rsdot[:] = tangent(self._filters[2].update(self._rstar.copy(), t),
                                      self._rstar)
-        if self.config.inner_loop_law == "backstepping" and not self.ideal:
+        if self.backstepping:
             backstepping_rates(st.q, self._ew, st.R, self._Tstar, self.m_l, self.mQ, self.l,
                                self.gains.inner_weight, self._w_extra)
         W = rate_law(st.R, self._rstar, self._rsdot, self._Tstar, self.gains.k_Q,
                      self.gains.k_yaw, self.psi0 + self.psi_rate * t, self.psi_rate,
                      self._w_extra, self._rates, self._thrust)
-        v_load = float(self._diag[D_VLOAD])
-        v_cable = float(self._diag[D_VCABLE])
-        if self.ideal:
-            v_inner = 0.0
-            thrust_n = self._Tstar.copy()
-        else:
-            v_inner = self.gains.inner_weight * W
-            thrust_n = self._thrust.copy()
-        qd0 = self._qd[:, 0].copy()
+        v_inner = 0.0 if self.ideal else self.gains.inner_weight * W
+        qd = self._qd
+        qd0 = qd[:, 0].copy()
         return ControlOutput(
             body_rates=self._rates.copy(),
-            thrust_n=thrust_n,
+            thrust_n=self._Tstar.copy() if self.ideal else self._thrust.copy(),
             thrust_vectors=f[:, 0].copy(),
             lyapunov=LyapunovValues(v_load, v_cable, v_inner, v_load + v_cable + v_inner),
-            reference=Reference(X[0].copy(), X[1].copy(), X[0][None, :] - self.l[:, None] * qd0),
+            reference=Reference(X[0].copy(), X[1].copy(), X[0] - self._l_col * qd0),
             desired_tensions=self._Td[:, 0].copy(),
             desired_cable_directions=qd0,
             r_star=self._rstar.copy(),
             t_eval=t,
-            cable_jets=self._qd[:, :3].copy(),
+            cable_jets=qd[:, :3].copy(),
             r_star_rate=self._rsdot.copy(),
         )

@@ -21,14 +21,18 @@ derivative of F needs a_l^(k-2), which needs q^(k-2) and F^(k-2): one order at a
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
 from gcs.flatness.frame import cable_targets_k
 from gcs.flatness.jets import cross_k, dot_k, scale_k
 
-# diag layout (output of outer_loop)
-D_VLOAD, D_VCABLE = 0, 1
+# diag layout (output of outer_loop): Lyapunov values, the vertical part of sum T_id q_id
+# (N) and 1.0 if every f_i is finite (checked here: one compiled pass instead of numpy calls)
+D_VLOAD, D_VCABLE, D_FZ, D_FINITE = 0, 1, 2, 3
+DIAG_WIDTH = 4
 
 
 @njit(cache=True)
@@ -69,7 +73,8 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     ``qd_ext`` (n, 3, 3) are used (filtered q_id', q_id''). need_fdot: also compute
     f_i' (row 1 of ``f_out`` (n, 2, 3)), for the analytic r*'.
     Outputs: f_out, qd_out (n, 4, 3) q_id jets, Td_out (n, 4), ew_out (n, 3) e_w,
-    diag[D_VLOAD], diag[D_VCABLE] the load and cable Lyapunov values.
+    diag (DIAG_WIDTH,): D_VLOAD, D_VCABLE the load and cable Lyapunov values, D_FZ the
+    vertical part of sum_i T_id q_id, D_FINITE 1.0 if every f_i is finite.
     """
     n = q_meas.shape[0]
     K = 4
@@ -161,3 +166,11 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     diag[D_VLOAD] = 0.5 * (k_x * (ex[0] ** 2 + ex[1] ** 2 + ex[2] ** 2)
                            + ev[0] ** 2 + ev[1] ** 2 + ev[2] ** 2)
     diag[D_VCABLE] = vc
+    fz = 0.0
+    finite = True
+    for i in range(n):
+        fz += Td_out[i, 0] * qd_out[i, 0, 2]
+        for m in range(3):
+            finite = finite and math.isfinite(f_out[i, 0, m])
+    diag[D_FZ] = fz
+    diag[D_FINITE] = 1.0 if finite else 0.0
