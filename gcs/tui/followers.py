@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -31,11 +32,14 @@ class CsvFollower:
 
     Unparsable cells read as NaN; rows shorter than the header lack the missing
     columns. ``header`` is empty until the header line has been written.
+    ``columns``: keep only these (None: all), which spares converting the rest.
     """
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, columns: Callable[[str], bool] | None = None) -> None:
         self._tail = LineTail(path)
         self.header: list[str] = []
+        self._keep = columns
+        self._picks: list[tuple[int, str]] = []
 
     def poll(self) -> list[dict[str, float]]:
         rows: list[dict[str, float]] = []
@@ -48,8 +52,11 @@ class CsvFollower:
             cells = line.split(",")
             if not self.header:
                 self.header = [c.strip() for c in cells]
+                self._picks = [(i, k) for i, k in enumerate(self.header)
+                               if self._keep is None or self._keep(k)]
                 continue
-            rows.append({k: _number(v) for k, v in zip(self.header, cells, strict=False)})
+            n = len(cells)
+            rows.append({k: _number(cells[i]) for i, k in self._picks if i < n})
         return rows
 
 

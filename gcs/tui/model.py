@@ -8,6 +8,7 @@ a missing column reads as NaN, so a partial or older log still shows.
 from __future__ import annotations
 
 import math
+import re
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,6 +20,12 @@ from .vehicles import VehicleTracker
 PHASE_KEYS = ("phase", "state", "to")
 MESSAGE_KEYS = ("message", "event", "reason", "detail", "msg")
 TIME_KEYS = ("t", "time", "mission_time", "elapsed")
+# The time-series columns shown (gcs.runner.recorder names); the rest is not parsed.
+_SHOWN_COLUMN = re.compile(r"^(t|e_l_[xyz]|e_l_norm|T_\d+|thrust_norm_\d+|tilt_\d+_deg|V_total)$")
+
+
+def shown_column(name: str) -> bool:
+    return _SHOWN_COLUMN.match(name) is not None
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ going back and the replay controls.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +19,8 @@ from textual.containers import Horizontal
 from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widgets import Footer, RichLog
+
+from gcs.runner.clock import WallClock
 
 from .model import RunModel
 from .sources import LiveSource, ReplaySource, plot_files
@@ -62,6 +65,10 @@ class RunScreen(Screen):
         self.view = view
         self.plot_settings = plots or PlotSettings()
         self.done_shown = False
+        self.app_clock = WallClock()
+        self._plots_stale = False
+        self._plotted_at = -math.inf
+        self._keys_state: tuple[object, ...] = ()
 
     @property
     def live(self) -> bool:
@@ -137,14 +144,23 @@ class RunScreen(Screen):
             log.write(line)
         if changed:
             self.query_one(LoadPanel).show(m)
+            self._plots_stale = True
+        wall = self.app_clock.now()
+        if self._plots_stale and (self.finished or wall - self._plotted_at
+                                  >= self.plot_settings.redraw_s):
             for plot in self.query(SeriesPlot):
                 plot.draw(m)
+            self._plots_stale, self._plotted_at = False, wall
         if self.finished and not self.done_shown:
             self.done_shown = True
             panel = self.query_one(ResultPanel)
             panel.update(results_text(m, self.view.out_dir, plot_files(self.view.out_dir)))
             panel.display = True
-        self.app.refresh_bindings()
+        # the footer recomposes on a refresh: only when what is allowed changed
+        keys_state = (self.finished, self.state_text())
+        if keys_state != self._keys_state:
+            self._keys_state = keys_state
+            self.app.refresh_bindings()
 
     # --- keys ---------------------------------------------------------------------
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:

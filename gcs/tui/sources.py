@@ -18,7 +18,7 @@ from typing import Any
 from gcs.runner.clock import Clock
 
 from .followers import CsvFollower, JsonlFollower, TlogFollower, TlogRecord
-from .model import RunModel, event_time
+from .model import RunModel, event_time, shown_column
 from .process import EXIT_MEANING, FlightProcess
 
 TIMESERIES, EVENTS, TLOG, METRICS = "timeseries.csv", "events.jsonl", "flight.tlog", "metrics.json"
@@ -69,7 +69,7 @@ class LiveSource:
         out = process.request.out_dir
         self.out_dir = out
         self.unix_clock = unix_clock or UnixClock()
-        self._csv = CsvFollower(out / TIMESERIES)
+        self._csv = CsvFollower(out / TIMESERIES, shown_column)
         self._events = JsonlFollower(out / EVENTS)
         self._tlog = TlogFollower(out / TLOG)
         self.finished = False

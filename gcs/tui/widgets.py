@@ -17,10 +17,12 @@ from .model import RunModel
 @dataclass(frozen=True)
 class PlotSettings:
     """window_s: seconds of history plotted; max_points: samples per curve
-    (decimated to about the widget's width)."""
+    (decimated to about the widget's width in braille dots); redraw_s: least
+    interval between two redraws (plotext is the costliest part of the UI)."""
 
     window_s: float = 30.0
-    max_points: int = 200
+    max_points: int = 160
+    redraw_s: float = 1.0
 
 
 def fmt(value: float | None, spec: str = ".2f", unit: str = "") -> str:
@@ -41,15 +43,27 @@ class VehicleTable(DataTable):
     def on_mount(self) -> None:
         self.cursor_type = "none"
         self.zebra_stripes = True
-        self.add_columns(*self.COLUMNS)
+        self._cols = self.add_columns(*self.COLUMNS)
+        self._shown: list[tuple[str, ...]] = []
 
     def show(self, rows: list[dict[str, Any]], stale_after_s: float) -> None:
-        self.clear()
+        """Update the cells that changed (rebuilt only when the vehicles change)."""
+        cells = []
         for r in rows:
             armed = {True: "[b yellow]ARMED[/]", False: "no", None: "-"}[r["armed"]]
-            self.add_row(r["name"], link_text(r["link"], stale_after_s), r["mode"], armed,
-                         fmt(r["battery"], ".0f", "%"), fmt(r["thrust"], ".0f", "%"),
-                         fmt(r["tilt"], ".1f", "°"))
+            cells.append((r["name"], link_text(r["link"], stale_after_s), r["mode"], armed,
+                          fmt(r["battery"], ".0f", "%"), fmt(r["thrust"], ".0f", "%"),
+                          fmt(r["tilt"], ".1f", "°")))
+        if [c[0] for c in cells] != [c[0] for c in self._shown]:
+            self.clear()
+            for c in cells:
+                self.add_row(*c, key=c[0])
+        else:
+            for old, new in zip(self._shown, cells, strict=True):
+                for col, a, b in zip(self._cols, old, new, strict=True):
+                    if a != b:
+                        self.update_cell(new[0], col, b)
+        self._shown = cells
 
 
 class LoadPanel(Static):

@@ -37,11 +37,15 @@ async def wait_until(pilot: object, condition: Callable[[], bool], timeout_s: fl
         await pilot.pause(0.1)
 
 
-def free_udp_base(count: int, start: int = 20000, stop: int = 60000, step: int = 37) -> int:
-    """A port P with P .. P + count - 1 free for UDP on 127.0.0.1 (checked by binding)."""
+def free_udp_base(count: int, start: int | None = None, stop: int = 60000, step: int = 37
+                  ) -> int:
+    """A port P with P .. P + count - 1 free for UDP on 127.0.0.1 (checked by binding),
+    searched from a start that differs between runs (other suites probe ports too)."""
     import socket
 
-    for base in range(start, stop - count, step):
+    if start is None:
+        start = 20000 + (os.getpid() * 7919 + int(time.monotonic() * 1000)) % 30000
+    for base in list(range(start, stop - count, step)) + list(range(20000, start, step)):
         socks = []
         try:
             for p in range(base, base + count):
@@ -60,6 +64,6 @@ def free_udp_base(count: int, start: int = 20000, stop: int = 60000, step: int =
 def fly_port_args(n: int) -> tuple[str, ...]:
     """``cooplift fly`` arguments putting the embedded bridge on free ports (tests run
     next to others that use the PX4 SITL defaults)."""
-    base = free_udp_base(2 * n + 1, start=int(os.environ.get("TUI_TEST_PORT_BASE", "24000")))
+    base = free_udp_base(2 * n + 1)
     return ("--gcs-port-base", str(base), "--port-base", str(base + n),
             "--mocap-port", str(base + 2 * n))
