@@ -46,6 +46,10 @@ class CooperativeLaw:
         self.need_fdot = self.analytic and self.analytic_r and not self.ideal
         self.backstepping = config.inner_loop_law == "backstepping" and not self.ideal
         self._l_col = self.l[:, None]
+        self._scal = np.array([self.m_l, config.gravity, gains.k_x, gains.k_v, gains.k_q,
+                               gains.k_w], dtype=float)
+        self._cons = np.ascontiguousarray(np.vstack([self.mQ, self.l, self.cb, self.sb,
+                                                     self.ca, self.sa, self.c]))
         self._eps_fz = 1e-9 * self.m_l * config.gravity
         self._f = np.zeros((n, 2, 3))
         self._qd = np.zeros((n, 4, 3))
@@ -68,12 +72,10 @@ class CooperativeLaw:
 
     def _outer(self, X: np.ndarray, st: ControllerState, analytic: bool,
                need_fdot: bool) -> None:
-        g = self.gains
         try:
-            outer_loop(X, st.x_l, st.v_l, st.q, st.dq, self.m_l, self.mQ, self.l,
-                       self.config.gravity, g.k_x, g.k_v, g.k_q, g.k_w, self.cb, self.sb,
-                       self.ca, self.sa, self.c, analytic, need_fdot, self._qd_ext, self._f,
-                       self._qd, self._Td, self._ew, self._diag)
+            outer_loop(X, st.x_l, st.v_l, st.q, st.dq, self._scal, self._cons, analytic,
+                       need_fdot, self._qd_ext, self._f, self._qd, self._Td, self._ew,
+                       self._diag)
         except ZeroDivisionError:
             raise SingularReferenceError(
                 f"t = {st.t:.3f} s: commanded total tension is zero or horizontal "

@@ -61,13 +61,15 @@ def _tau_k(k: int, q: np.ndarray, qd: np.ndarray, wd: np.ndarray, eq: np.ndarray
 
 @njit(cache=True)
 def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarray,
-               dq_meas: np.ndarray, m_l: float, mQ: np.ndarray, l: np.ndarray, g: float,
-               k_x: float, k_v: float, k_q: float, k_w: float, cb: np.ndarray,
-               sb: np.ndarray, ca: np.ndarray, sa: np.ndarray, c: np.ndarray,
+               dq_meas: np.ndarray, scal: np.ndarray, cons: np.ndarray,
                analytic: bool, need_fdot: bool, qd_ext: np.ndarray,
                f_out: np.ndarray, qd_out: np.ndarray, Td_out: np.ndarray,
                ew_out: np.ndarray, diag: np.ndarray) -> None:
     """One outer-loop step. X: (6, 3) reference jet x_ld^(0..5). q_meas, dq_meas: (n, 3).
+
+    The constants come packed (fewer arguments: the call overhead grows with each):
+    scal = [m_l, g, k_x, k_v, k_q, k_w], cons (7, n) the rows
+    m_Qi, l_i, cos beta_i, sin beta_i, cos a_i, sin a_i, tension ratios c_i.
 
     analytic: derivatives of q_id along the closed loop; else rows 1, 2 of
     ``qd_ext`` (n, 3, 3) are used (filtered q_id', q_id''). need_fdot: also compute
@@ -77,6 +79,8 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     vertical part of sum_i T_id q_id, D_FINITE 1.0 if every f_i is finite.
     """
     n = q_meas.shape[0]
+    m_l, g, k_x, k_v, k_q, k_w = scal[0], scal[1], scal[2], scal[3], scal[4], scal[5]
+    mQ, l, cb, sb, ca, sa, c = cons[0], cons[1], cons[2], cons[3], cons[4], cons[5], cons[6]
     K = 4
     xl = np.zeros((5, 3))
     F = np.zeros((K, 3))

@@ -11,6 +11,7 @@ f*' = m_Q (-x_Qd''' - k_x v~ + k_v (k_x x~ + k_v v~)). Inner loop as the coopera
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from gcs.flatness.forward import FlatModel, flat_jets, total_tension_singularity
 
@@ -20,7 +21,26 @@ from .output import ControlOutput, LyapunovValues, Reference
 from .params import ControllerConfig, FreeFlyingGains
 from .state import ControllerState
 
-E3 = np.array([0.0, 0.0, 1.0])
+
+@njit(cache=True)
+def position_law(xQd: np.ndarray, x_Q: np.ndarray, v_Q: np.ndarray, mQ: np.ndarray, g: float,
+                 k_x: float, k_v: float, share: float, f: np.ndarray) -> float:
+    """f (n, 2, 3): f* and f*' of the module docstring for the references xQd (n, 4, 3)
+    x_Qd^(0..3); returns sum_i 1/2 (k_x |x~_i|^2 + |v~_i|^2). Scalar code in the order
+    of the array expressions it replaces (same results, one call per cycle)."""
+    ge3 = np.array([0.0 * g, 0.0 * g, g])
+    sx = 0.0
+    sv = 0.0
+    for i in range(mQ.shape[0]):
+        for m in range(3):
+            ex = xQd[i, 0, m] - x_Q[i, m]
+            ev = xQd[i, 1, m] - v_Q[i, m]
+            sx += ex * ex
+            sv += ev * ev
+            f[i, 0, m] = mQ[i] * (ge3[m] - xQd[i, 2, m] - k_x * ex - k_v * ev)
+            f[i, 1, m] = mQ[i] * (-xQd[i, 3, m] - k_x * ev + k_v * (k_x * ex + k_v * ev))
+        f[i, 0, 2] += share
+    return 0.5 * (k_x * sx + sv)
 
 
 class FreeFlyingLaw:
@@ -43,6 +63,7 @@ class FreeFlyingLaw:
                                   tuple(v.cable_length for v in config.vehicles), sch.beta,
                                   sch.cable_azimuths(), config.gravity)
             self.weight_share = config.load.mass * config.gravity / n
+            self._ge3 = np.array([0.0, 0.0, config.gravity])
             self._angles = self.flat.angle_arrays()
             self._l = np.array([v.cable_length for v in config.vehicles], dtype=float)
             self._F = np.zeros((4, 3))
@@ -71,8 +92,7 @@ class FreeFlyingLaw:
         n = self.config.n
         if self.with_load:
             g0 = self.config.gravity
-            why = total_tension_singularity(self.config.load.mass * (np.array([0.0, 0.0, g0])
-                                                                     - X[2]))
+            why = total_tension_singularity(self.config.load.mass * (self._ge3 - X[2]))
             if why is not None:
                 raise ValueError(f"t = {t:.3f} s: reference outside the flat map: {why}")
             cb, sb, ca, sa, c = self._angles
@@ -88,19 +108,14 @@ class FreeFlyingLaw:
             qd = np.zeros((n, 3))
             qjets = np.zeros((n, 3, 3))
         g = self.gains
-        ex = xQd[:, 0] - st.x_Q
-        ev = xQd[:, 1] - st.v_Q
-        m = self.mQ[:, None]
-        self._f[:, 0] = m * (self.config.gravity * E3 - xQd[:, 2] - g.k_x * ex - g.k_v * ev)
-        self._f[:, 0, 2] += self.weight_share
-        self._f[:, 1] = m * (-xQd[:, 3] - g.k_x * ev + g.k_v * (g.k_x * ex + g.k_v * ev))
+        v_pos = position_law(xQd, st.x_Q, st.v_Q, self.mQ, self.config.gravity, g.k_x, g.k_v,
+                             self.weight_share, self._f)
         thrust_direction(self._f, self._rstar, self._rsdot, self._Tstar)
         if not self.analytic:
             self._rsdot[:] = tangent(self._filter.update(self._rstar.copy(), t), self._rstar)
         W = rate_law(st.R, self._rstar, self._rsdot, self._Tstar, g.k_Q, g.k_yaw,
                      self.psi0 + self.psi_rate * t, self.psi_rate, self._w0, self._rates,
                      self._thrust)
-        v_pos = 0.5 * float(g.k_x * np.sum(ex * ex) + np.sum(ev * ev))
         ref = Reference(X[0].copy(), X[1].copy(), xQd[:, 0].copy())
         return ControlOutput(
             body_rates=self._rates.copy(),

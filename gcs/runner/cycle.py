@@ -17,7 +17,7 @@ import numpy as np
 from gcs.control import ControllerState, ControlOutput
 from gcs.control.state_kernel import rotations_into
 from gcs.flatness import FlatModel, forward
-from gcs.flatness.forward import JETS, flat_jets, total_tension_singularity
+from gcs.flatness.forward import JETS, flat_jets
 from gcs.link.thrust_model import ThrustModel
 from gcs.trajectory import Trajectory
 
@@ -86,6 +86,10 @@ def tilt_deg(R: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.minimum(np.maximum(R[:, 2, 2], -1.0), 1.0)))
 
 
+# the default tolerance of ``gcs.flatness.forward.total_tension_singularity``
+SINGULAR_TOL = 1e-9
+
+
 class NominalReference:
     """The vehicles' nominal positions x_Qi (eq. 1 on the forward flat map) for a load
     jet: ``forward(jet, model).x_Q[:, 0]`` with the model's constants prepared once and
@@ -97,15 +101,21 @@ class NominalReference:
         self._m_l, self._g = float(model.load_mass), float(model.gravity)
         self._consts = (np.asarray(model.quad_masses, dtype=float),
                         np.asarray(model.cable_lengths, dtype=float), *model.angle_arrays())
-        self._e3g = np.array([0.0, 0.0, self._g])
         self._work = (np.zeros((JETS, 3)), np.zeros((n, JETS, 3)), np.zeros((n, JETS)),
                       np.zeros((n, JETS, 3)), np.zeros((n, 2, 3)))
+
+    def _singular(self, a: list[float]) -> bool:
+        """``total_tension_singularity`` of F = m_l (g e3 - x_ld'') on plain floats."""
+        m, g = self._m_l, self._g
+        F = (m * (0.0 - a[0]), m * (0.0 - a[1]), m * (g - a[2]))
+        norm = math.sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2])
+        return norm <= SINGULAR_TOL or abs(F[2]) <= SINGULAR_TOL * max(norm, 1.0)
 
     def quad_positions(self, jet: np.ndarray) -> np.ndarray:
         X = np.asarray(jet, dtype=float)
         # anything unusual (bad shape, non-finite, singular) goes through ``forward``
         if X.shape != (6, 3) or not math.isfinite(float(np.add.reduce(X, axis=None))) \
-                or total_tension_singularity(self._m_l * (self._e3g - X[2])) is not None:
+                or self._singular(X[2].tolist()):
             return forward(X, self.model).x_Q[:, 0]
         F, qd, Td, xQ, f = self._work
         flat_jets(X, self._m_l, self._g, *self._consts, F, qd, Td, xQ, f)

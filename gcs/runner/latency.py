@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from gcs.control import ControllerState
 from gcs.control.predict import predict
@@ -45,6 +46,17 @@ def _mean_relaxation(tau: float, h: float) -> float:
     return 0.0 if tau <= 0.0 else tau / h * (1.0 - math.exp(-h / tau))
 
 
+@njit(cache=True)
+def _relax(a: np.ndarray, b: np.ndarray, w: float) -> np.ndarray:
+    """a + w (b - a) elementwise (compiled: one call instead of three array operations)."""
+    fa = a.ravel()
+    fb = b.ravel()
+    out = np.empty(fa.shape[0])
+    for j in range(fa.shape[0]):
+        out[j] = fa[j] + w * (fb[j] - fa[j])
+    return out.reshape(a.shape)
+
+
 class LatencyCompensator:
     """``predict(state) -> state at t + horizon``; ``commanded(output)`` after each cycle."""
 
@@ -69,8 +81,9 @@ class LatencyCompensator:
             return predict(state, m.horizon_s, load_mass=m.load_mass, quad_masses=self._mQ,
                            cable_lengths=self._l, gravity=m.gravity,
                            thrust_vectors=self._thrust, substeps=1)
-        rates = self._rates + self._w_rates * (state.omega - self._rates)
-        thrust = self._thrust + self._w_thrust * (self._thrust_est - self._thrust)
+        # compiled: as array expressions each of the three operations per line costs ~1 us
+        rates = _relax(self._rates, state.omega, self._w_rates)
+        thrust = _relax(self._thrust, self._thrust_est, self._w_thrust)
         return predict(state, m.horizon_s, load_mass=m.load_mass, quad_masses=self._mQ,
                        cable_lengths=self._l, gravity=m.gravity, thrust_n=thrust,
                        body_rates=rates, substeps=1)
