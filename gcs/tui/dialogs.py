@@ -109,10 +109,16 @@ class OpenRunScreen(ModalScreen[Path | None]):
     def compose(self) -> ComposeResult:
         with Vertical(id="dialog"):
             yield Label(f"[b]Open a past run[/] (under {self.root})")
-            options = [Option(str(p), id=str(i)) for i, p in enumerate(self.runs)]
+            options = [Option(self._label(p), id=str(i)) for i, p in enumerate(self.runs)]
             yield OptionList(*options, id="runs")
             yield Input(placeholder="or a run directory: runs/paper-circle-sim-...", id="path")
             yield Label("", id="open-error")
+
+    def _label(self, path: Path) -> str:
+        try:
+            return str(path.relative_to(self.root)) or "."
+        except ValueError:
+            return str(path)
 
     def on_mount(self) -> None:
         if not self.runs:

@@ -62,7 +62,7 @@ class VehicleTable(DataTable):
             for old, new in zip(self._shown, cells, strict=True):
                 for col, a, b in zip(self._cols, old, new, strict=True):
                     if a != b:
-                        self.update_cell(new[0], col, b)
+                        self.update_cell(new[0], col, b, update_width=True)
         self._shown = cells
 
 
