@@ -157,14 +157,17 @@ def _configure_tui(p: argparse.ArgumentParser) -> None:
                    help="override every mission's duration_s")
     p.add_argument("--runs", type=Path, default=Path("runs"), metavar="DIR",
                    help="where runs are written and looked for (default runs/)")
-    p.add_argument("--no-plots", action="store_true", help="sim runs skip the PNG plots")
+    p.add_argument("--no-plots", action="store_true", help="runs skip the PNG plots")
+    p.add_argument("--realtime", action="store_true",
+                   help="fly the embedded bridge in real time instead of lockstep")
 
 
 def _run_tui(args: argparse.Namespace) -> int:
     from gcs.tui import run_tui, settings_from
 
     return run_tui(settings_from(args.paths, runs_dir=args.runs, duration_s=args.duration,
-                                 connect=tuple(args.connect), plots=not args.no_plots))
+                                 connect=tuple(args.connect), plots=not args.no_plots,
+                                 fly_args=("--realtime",) if args.realtime else ()))
 
 
 COMMANDS: list[Command] = [
