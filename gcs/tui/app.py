@@ -88,6 +88,12 @@ class CoopliftApp(App):
         self.run_screen: RunScreen | None = None
         self.flight: FlightProcess | None = None
         self.quit_pending = False
+        self.notices: list[str] = []  # every notification shown, for the record
+
+    def notify(self, message: str, **kwargs: object) -> None:  # type: ignore[override]
+        self.notices.append(message)
+        kwargs.setdefault("markup", False)  # messages quote file names and YAML
+        super().notify(message, **kwargs)
 
     # --- lifecycle ----------------------------------------------------------------
     def get_default_screen(self) -> Screen:

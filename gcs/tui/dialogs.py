@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from rich.markup import escape
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
@@ -51,8 +52,8 @@ class ConfirmScreen(ModalScreen[bool]):
 
 
 def arm_confirmation(mission: str, n: int, urls: list[str]) -> ConfirmScreen:
-    body = (f"Mission [b]{mission}[/] will ARM and fly [b]{n} real vehicle(s)[/] at:\n  "
-            + "\n  ".join(urls)
+    body = (f"Mission [b]{escape(mission)}[/] will ARM and fly [b]{n} real vehicle(s)[/] at:\n  "
+            + "\n  ".join(escape(u) for u in urls)
             + "\n\nClear the area. Abort: key [b]a[/] at any time.")
     return ConfirmScreen("Arm real vehicles?", body, "ARM and fly")
 
@@ -76,7 +77,7 @@ class ConnectScreen(ModalScreen[list[str] | None]):
 
     def compose(self) -> ComposeResult:
         with Vertical(id="dialog"):
-            yield Label(f"[b]Fly {self.mission} against vehicles[/]")
+            yield Label(f"[b]Fly {escape(self.mission)} against vehicles[/]")
             yield Static(f"{self.n} MAVLink connection string(s), e.g. udpin://0.0.0.0:14540, "
                          "separated by spaces. Enter to continue, Escape to cancel.")
             yield Input(" ".join(self.urls), placeholder="udpin://0.0.0.0:14540 ...",
@@ -108,8 +109,9 @@ class OpenRunScreen(ModalScreen[Path | None]):
 
     def compose(self) -> ComposeResult:
         with Vertical(id="dialog"):
-            yield Label(f"[b]Open a past run[/] (under {self.root})")
-            options = [Option(self._label(p), id=str(i)) for i, p in enumerate(self.runs)]
+            yield Label(f"[b]Open a past run[/] (under {escape(str(self.root))})")
+            options = [Option(escape(self._label(p)), id=str(i))
+                       for i, p in enumerate(self.runs)]
             yield OptionList(*options, id="runs")
             yield Input(placeholder="or a run directory: runs/paper-circle-sim-...", id="path")
             yield Label("", id="open-error")
@@ -131,7 +133,8 @@ class OpenRunScreen(ModalScreen[Path | None]):
     def on_input_submitted(self, event: Input.Submitted) -> None:
         path = Path(event.value.strip()).expanduser()
         if not path.is_dir():
-            self.query_one("#open-error", Label).update(f"[red]{path}: not a directory[/]")
+            self.query_one("#open-error", Label).update(
+                f"[red]{escape(str(path))}: not a directory[/]")
             return
         self.dismiss(path)
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from rich.markup import escape
 from textual.widgets import DataTable, Static
 from textual_plotext import PlotextPlot
 
@@ -51,7 +52,8 @@ class VehicleTable(DataTable):
         cells = []
         for r in rows:
             armed = {True: "[b yellow]ARMED[/]", False: "no", None: "-"}[r["armed"]]
-            cells.append((r["name"], link_text(r["link"], stale_after_s), r["mode"], armed,
+            cells.append((escape(r["name"]), link_text(r["link"], stale_after_s),
+                          escape(r["mode"]), armed,
                           fmt(r["battery"], ".0f", "%"), fmt(r["thrust"], ".0f", "%"),
                           fmt(r["tilt"], ".1f", "°")))
         if [c[0] for c in cells] != [c[0] for c in self._shown]:
@@ -161,10 +163,10 @@ def results_text(model: RunModel, out_dir: Path, plots: list[Path]) -> str:
         parts.append(f"{label} {text}")
     lines = ["[b]results[/] " + (", ".join(parts) if parts else "no metrics.json")]
     if m.get("abort_reason"):
-        lines.append(f"[red]abort: {m['abort_reason']}[/]")
-    lines.append(f"logs: {out_dir}")
+        lines.append(f"[red]abort: {escape(str(m['abort_reason']))}[/]")
+    lines.append(f"logs: {escape(str(out_dir))}")
     if plots:
-        lines.append("plots: " + ", ".join(p.name for p in plots))
+        lines.append("plots: " + escape(", ".join(p.name for p in plots)))
     return "\n".join(lines)
 
 

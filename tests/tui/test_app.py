@@ -148,6 +148,9 @@ async def test_quit_while_flying_asks_then_aborts(missions_dir: Path, tmp_path: 
 async def test_bad_missions_show_as_errors(missions_dir: Path, tmp_path: Path) -> None:
     good = short_mission(missions_dir, 3.0, name="a-good")
     (missions_dir / "b-typo.yaml").write_text(good.read_text().replace("duration_s:", "x:"))
+    # an error naming a list item: brackets that must show, not be taken as markup
+    (missions_dir / "c-cable.yaml").write_text(good.read_text().replace(
+        "cable_length: 1.0", "cable_length: -1.0", 1))
     app = _app(missions_dir, tmp_path)
     async with app.run_test(size=SIZE) as pilot:
         await _ready(pilot, app)
@@ -161,7 +164,15 @@ async def test_bad_missions_show_as_errors(missions_dir: Path, tmp_path: Path) -
         await pilot.press("s")
         await pilot.pause(0.3)
         assert app.flight is None and isinstance(app.screen, MissionScreen)
-        assert any("b-typo.yaml" in n.message for n in app._notifications)
+        await pilot.press("down")
+        await pilot.pause(0.2)
+        shown = screen.query_one("#detail").visual.plain
+        assert "c-cable.yaml: vehicles[0].cable_length" in shown
+        await pilot.press("s")
+        await pilot.pause(0.3)
+        assert app.flight is None and isinstance(app.screen, MissionScreen)
+        await pilot.press("up")
+        assert any("b-typo.yaml" in n and "duration_s" in n for n in app.notices)
         # a file broken after the list was read: the flight process says why
         await pilot.press("up")
         good.write_text("vehicles: [\n")
