@@ -6,7 +6,7 @@ import numpy as np
 
 from gcs.flatness.frame import tension_ratios
 
-from .cooperative_law import DIAG_WIDTH, outer_loop
+from .cooperative_law import DIAG_WIDTH, law_outputs, outer_loop
 from .filters import DirtyDerivative, tangent
 from .inner_loop import backstepping_rates, rate_law, thrust_direction
 from .output import ControlOutput, LyapunovValues, Reference
@@ -45,7 +45,6 @@ class CooperativeLaw:
         self.analytic_r = config.r_star_derivative == "analytic"
         self.need_fdot = self.analytic and self.analytic_r and not self.ideal
         self.backstepping = config.inner_loop_law == "backstepping" and not self.ideal
-        self._l_col = self.l[:, None]
         self._scal = np.array([self.m_l, config.gravity, gains.k_x, gains.k_v, gains.k_q,
                                gains.k_w], dtype=float)
         self._cons = np.ascontiguousarray(np.vstack([self.mQ, self.l, self.cb, self.sb,
@@ -111,18 +110,19 @@ class CooperativeLaw:
                      self.gains.k_yaw, self.psi0 + self.psi_rate * t, self.psi_rate,
                      self._w_extra, self._rates, self._thrust)
         v_inner = 0.0 if self.ideal else self.gains.inner_weight * W
-        qd = self._qd
-        qd0 = qd[:, 0].copy()
+        rates, thrust_n, f0, Td0, qd0, rstar, jets, rsdot, x_Qd = law_outputs(
+            self._rates, self._Tstar if self.ideal else self._thrust, f, self._Td, self._qd,
+            self._rstar, self._rsdot, X[0], self.l)
         return ControlOutput(
-            body_rates=self._rates.copy(),
-            thrust_n=self._Tstar.copy() if self.ideal else self._thrust.copy(),
-            thrust_vectors=f[:, 0].copy(),
+            body_rates=rates,
+            thrust_n=thrust_n,
+            thrust_vectors=f0,
             lyapunov=LyapunovValues(v_load, v_cable, v_inner, v_load + v_cable + v_inner),
-            reference=Reference(X[0].copy(), X[1].copy(), X[0] - self._l_col * qd0),
-            desired_tensions=self._Td[:, 0].copy(),
+            reference=Reference(X[0].copy(), X[1].copy(), x_Qd),
+            desired_tensions=Td0,
             desired_cable_directions=qd0,
-            r_star=self._rstar.copy(),
+            r_star=rstar,
             t_eval=t,
-            cable_jets=qd[:, :3].copy(),
-            r_star_rate=self._rsdot.copy(),
+            cable_jets=jets,
+            r_star_rate=rsdot,
         )

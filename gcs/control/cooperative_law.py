@@ -178,3 +178,21 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
             finite = finite and math.isfinite(f_out[i, 0, m])
     diag[D_FZ] = fz
     diag[D_FINITE] = 1.0 if finite else 0.0
+
+
+@njit(cache=True)
+def law_outputs(rates: np.ndarray, thrust: np.ndarray, f: np.ndarray, Td: np.ndarray,
+                qd: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray, x_ld: np.ndarray,
+                l: np.ndarray) -> tuple:
+    """Fresh copies of what ``ControlOutput`` carries (one call instead of a dozen copies):
+    (body rates, thrust, f_i (n, 3), T_id, q_id, r*_i, q_id jets (n, 3, 3), r*_i',
+    x_Qd,i = x_ld - l_i q_id)."""
+    n = rates.shape[0]
+    qd0 = np.empty((n, 3))
+    xQd = np.empty((n, 3))
+    for i in range(n):
+        for m in range(3):
+            qd0[i, m] = qd[i, 0, m]
+            xQd[i, m] = x_ld[m] - l[i] * qd[i, 0, m]
+    return (rates.copy(), thrust.copy(), f[:, 0].copy(), Td[:, 0].copy(), qd0, rstar.copy(),
+            qd[:, :3].copy(), rsdot.copy(), xQd)

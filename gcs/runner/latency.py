@@ -97,6 +97,6 @@ class LatencyCompensator:
         cmd = np.array(thrust_n, dtype=float)
         est = cmd if self._thrust_est is None else self._thrust_est
         # the rotor thrust at the next cycle: relaxed toward this command for one period
-        self._thrust_est = est + self._alpha * (cmd - est)
+        self._thrust_est = _relax(est, cmd, self._alpha)
         self._rates = np.array(body_rates, dtype=float)
         self._thrust = cmd
