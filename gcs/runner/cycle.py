@@ -13,11 +13,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from gcs.control import ControllerState, ControlOutput
 from gcs.control.state_kernel import rotations_into
 from gcs.flatness import FlatModel, forward
-from gcs.flatness.forward import JETS, flat_jets
+from gcs.flatness.frame import cable_targets_k
 from gcs.link.thrust_model import ThrustModel
 from gcs.trajectory import Trajectory
 
@@ -90,19 +91,35 @@ def tilt_deg(R: np.ndarray) -> np.ndarray:
 SINGULAR_TOL = 1e-9
 
 
+@njit(cache=True)
+def _nominal_positions(X: np.ndarray, m_l: float, g: float, l: np.ndarray, cb: np.ndarray,
+                       sb: np.ndarray, ca: np.ndarray, sa: np.ndarray, c: np.ndarray,
+                       out: np.ndarray) -> None:
+    """Order 0 of ``forward.flat_jets``: F = m_l (g e3 - x_ld''), q_id (eqs. 4, 5, 22),
+    x_Qi = x_ld - l_i q_id (eq. 1); the same operations, without the higher orders."""
+    n = cb.shape[0]
+    F = np.zeros((1, 3))
+    for m in range(3):
+        F[0, m] = -m_l * X[2, m]
+    F[0, 2] += m_l * g
+    qd = np.zeros((n, 1, 3))
+    cable_targets_k(F, np.zeros(1), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(1),
+                    np.zeros((1, 3)), np.zeros((1, 3)), 0, cb, sb, ca, sa, c, qd,
+                    np.zeros((n, 1)), np.zeros((n, 1, 3)))
+    for i in range(n):
+        for m in range(3):
+            out[i, m] = X[0, m] - l[i] * qd[i, 0, m]
+
+
 class NominalReference:
     """The vehicles' nominal positions x_Qi (eq. 1 on the forward flat map) for a load
     jet: ``forward(jet, model).x_Q[:, 0]`` with the model's constants prepared once and
-    the work arrays reused (this runs every cycle, for the log)."""
+    only order 0 computed (this runs every cycle, for the log)."""
 
     def __init__(self, model: FlatModel) -> None:
         self.model = model
-        n = model.n
         self._m_l, self._g = float(model.load_mass), float(model.gravity)
-        self._consts = (np.asarray(model.quad_masses, dtype=float),
-                        np.asarray(model.cable_lengths, dtype=float), *model.angle_arrays())
-        self._work = (np.zeros((JETS, 3)), np.zeros((n, JETS, 3)), np.zeros((n, JETS)),
-                      np.zeros((n, JETS, 3)), np.zeros((n, 2, 3)))
+        self._consts = (np.asarray(model.cable_lengths, dtype=float), *model.angle_arrays())
 
     def _singular(self, a: list[float]) -> bool:
         """``total_tension_singularity`` of F = m_l (g e3 - x_ld'') on plain floats."""
@@ -117,9 +134,9 @@ class NominalReference:
         if X.shape != (6, 3) or not math.isfinite(float(np.add.reduce(X, axis=None))) \
                 or self._singular(X[2].tolist()):
             return forward(X, self.model).x_Q[:, 0]
-        F, qd, Td, xQ, f = self._work
-        flat_jets(X, self._m_l, self._g, *self._consts, F, qd, Td, xQ, f)
-        return xQ[:, 0].copy()
+        out = np.empty((self.model.n, 3))
+        _nominal_positions(X, self._m_l, self._g, *self._consts, out)
+        return out
 
 
 class ControlCycle:

@@ -7,10 +7,10 @@ Over the wire the ground station must also watch what it receives:
 - a vehicle lost: no HEARTBEAT for ``heartbeat_timeout_s`` (PX4 sends 1 Hz), or its
   attitude/position telemetry older than ``telemetry_timeout_s``;
 - load data lost: the tracker's ODOMETRY older than ``telemetry_timeout_s``;
-- a cable going slack: the tension the controller's model needs, T_id (eq. 5 with
-  the flat outputs), below ``min_tension_n`` for ``slack_time_s``, or the measured
-  distance |x_l - x_Qi| shorter than ``slack_length_ratio`` l_i (the cable cannot
-  be taut);
+- a cable going slack, for ``slack_time_s``: the tension the controller's model
+  needs, T_id (eq. 5 with the flat outputs), below ``min_tension_n``, or the
+  measured distance |x_l - x_Qi| shorter than ``slack_length_ratio`` l_i (the cable
+  cannot be taut);
 - a vehicle that leaves OFFBOARD by itself while flying (a failsafe).
 
 Telemetry gaps (a source silent longer than ``gap_s``) are counted for the
@@ -40,7 +40,7 @@ class FlyMonitorSettings:
     gap_s: float = 0.05
     min_tension_n: float = 0.5
     slack_time_s: float = 0.2
-    slack_length_ratio: float = 0.97
+    slack_length_ratio: float = 0.9
     cable_lengths: tuple[float, ...] | None = None
 
 
@@ -105,28 +105,35 @@ class FlyMonitor:
     # -- cables -------------------------------------------------------------------
     def check_cables(self, t: float, m: Measurements, desired_tensions: np.ndarray | None,
                      names: list[str]) -> str | None:
-        """Slack cables; the length test only on fresh positions (a stale vehicle is the
-        link monitor's business, not a slack cable)."""
+        """Slack cables, each condition held for ``slack_time_s``. The length test uses
+        fresh positions only (a stale vehicle is the link monitor's business), each
+        moved to the snapshot time with its velocity: the tracker and the vehicles
+        sample at their own instants, which at 3 m/s is centimetres apart."""
         lengths = self.s.cable_lengths
         if lengths is None or m.x_l is None:
             return None
-        dist = np.linalg.norm(m.x_l[None, :] - m.x_Q, axis=1)
-        load_fresh = m.ages.get("load", math.inf) <= self.s.gap_s
-        for i, (d, ell) in enumerate(zip(dist, lengths, strict=True)):
-            fresh = load_fresh and m.ages.get(f"{names[i]}.position", math.inf) <= self.s.gap_s
-            if fresh and d < self.s.slack_length_ratio * ell:
-                return (f"cable {i}: slack (vehicle-load distance {d:.3f} m, cable "
-                        f"{ell:g} m) at t = {t:.3f} s")
-        if desired_tensions is None:
-            return None
-        for i, T in enumerate(np.asarray(desired_tensions, dtype=float)):
-            if T < self.s.min_tension_n:
-                start = self._slack_since.setdefault(i, t)
-                if t - start >= self.s.slack_time_s:
-                    return (f"cable {i}: estimated tension {T:.3f} N below "
-                            f"{self.s.min_tension_n:g} N for {t - start:.2f} s at t = {t:.3f} s")
-            else:
-                self._slack_since.pop(i, None)
+        age_l = m.ages.get("load", math.inf)
+        x_l = m.x_l + m.v_l * age_l if math.isfinite(age_l) else m.x_l
+        slack: dict[int, str] = {}
+        for i, ell in enumerate(lengths):
+            age = m.ages.get(f"{names[i]}.position", math.inf)
+            if age > self.s.gap_s or age_l > self.s.gap_s:
+                continue
+            d = float(np.linalg.norm(x_l - (m.x_Q[i] + m.v_Q[i] * age)))
+            if d < self.s.slack_length_ratio * ell:
+                slack[i] = f"slack (vehicle-load distance {d:.3f} m, cable {ell:g} m)"
+        if desired_tensions is not None:
+            for i, T in enumerate(np.asarray(desired_tensions, dtype=float)):
+                if T < self.s.min_tension_n and i not in slack:
+                    slack[i] = (f"estimated tension {T:.3f} N below "
+                                f"{self.s.min_tension_n:g} N")
+        for i in list(self._slack_since):
+            if i not in slack:
+                del self._slack_since[i]
+        for i, what in slack.items():
+            start = self._slack_since.setdefault(i, t)
+            if t - start >= self.s.slack_time_s:
+                return f"cable {i}: {what} for {t - start:.2f} s at t = {t:.3f} s"
         return None
 
 

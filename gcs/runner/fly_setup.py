@@ -124,7 +124,8 @@ def bridge_setup(spec: MissionSpec, fv: FlyViews, ports: Ports = Ports()) -> tup
     if spec.load is not None:
         mocap = MocapConfig(rate_hz=b.mocap_rate_hz, noise_std_m=b.mocap_noise_m,
                             latency_s=b.mocap_latency_s, port=ports.mocap,
-                            remote_port=ports.gcs_base, host=ports.host)
+                            remote_port=ports.gcs_base, host=ports.host,
+                            signing_key=key)  # a keyed ground station drops unsigned ODOMETRY
     step = 1.0 / spec.simulation.control_rate_hz
     config = BridgeConfig(autopilots=aps, mocap=mocap, lockstep=LockstepConfig(step_s=step),
                           seed=spec.simulation.seed)

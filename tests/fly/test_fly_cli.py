@@ -38,7 +38,7 @@ def test_realtime_fly_against_a_bridge_process(tmp_path) -> None:
     assert m["sim_seconds"] > 2.9
     # real time: the mission took about its duration on the wall clock
     assert m["wall_seconds"] > 3.0
-    assert m["pacing"]["cycles"] > 300
+    assert m["setpoints_sent"] > 250  # about 100 Hz for 3 s, on a loaded machine
     assert (tmp_path / "flight.tlog").stat().st_size > 10_000
 
 

@@ -146,7 +146,7 @@ def test_slack_cable_seen_by_the_tracker_aborts(tmp_path) -> None:
     r = out.result
     assert done and r.exit_code == 1
     assert r.abort_reason.startswith("cable ") and "slack" in r.abort_reason, r.abort_reason
-    assert 2.0 < r.tau < 2.1
+    assert 2.2 < r.tau < 2.3  # held for slack_time_s (0.2 s)
     _abort_sent_to_all(out, 2)
 
 

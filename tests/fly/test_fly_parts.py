@@ -42,23 +42,38 @@ def _meas(x_l, x_Q, ages=None) -> Measurements:
                         ages or {"load": 0.0, "a.position": 0.0, "b.position": 0.0})
 
 
-def test_slack_cable_by_length_only_on_fresh_data_and_by_sustained_tension() -> None:
+def test_slack_cable_by_length_on_fresh_data_and_by_tension_both_sustained() -> None:
     mon = FlyMonitor(FlyMonitorSettings(cable_lengths=(1.0, 1.0), min_tension_n=0.5,
                                         slack_time_s=0.2, gap_s=0.05), EventLog())
+    names = ["a", "b"]
     taut = _meas([0, 0, 0], [[0, 0, -1.0], [0, 0.6, -0.8]])
-    assert mon.check_cables(0.0, taut, np.array([5.0, 5.0]), ["a", "b"]) is None
+    assert mon.check_cables(0.0, taut, np.array([5.0, 5.0]), names) is None
     slack = _meas([0, 0, 0], [[0, 0, -1.0], [0, 0.5, -0.7]])  # 0.86 m apart on a 1 m cable
-    msg = mon.check_cables(0.0, slack, None, ["a", "b"])
-    assert msg.startswith("cable 1: slack")
-    stale = _meas([0, 0, 0], [[0, 0, -1.0], [0, 0.5, -0.7]],
-                  {"load": 0.0, "a.position": 0.0, "b.position": 0.3})
-    assert mon.check_cables(0.0, stale, None, ["a", "b"]) is None  # the link monitor's job
+    assert mon.check_cables(0.0, slack, None, names) is None  # not yet sustained
+    assert mon.check_cables(0.1, slack, None, names) is None
+    msg = mon.check_cables(0.21, slack, None, names)
+    assert msg.startswith("cable 1: slack (vehicle-load distance 0.860 m, cable 1 m)"), msg
+    # a vehicle climbing at 3 m/s, sampled 20 ms before the load: 6 cm short as
+    # received, taut once both are brought to the same instant
+    mon = FlyMonitor(FlyMonitorSettings(cable_lengths=(1.0,), slack_length_ratio=0.97,
+                                        slack_time_s=0.0, gap_s=0.05), EventLog())
+    lagging = Measurements(0.0, np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)),
+                           np.array([[0.0, 0.0, -0.94]]), np.array([[0.0, 0.0, -3.0]]),
+                           np.zeros(3), np.zeros(3), None, None,
+                           {"load": 0.0, "a.position": 0.02})
+    assert mon.check_cables(0.0, lagging, None, ["a"]) is None
+    stale = Measurements(0.0, np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)),
+                         np.array([[0.0, 0.0, -0.7]]), np.zeros((1, 3)), np.zeros(3),
+                         np.zeros(3), None, None, {"load": 0.0, "a.position": 0.3})
+    assert mon.check_cables(0.0, stale, None, ["a"]) is None  # the link monitor's job
+    mon = FlyMonitor(FlyMonitorSettings(cable_lengths=(1.0, 1.0), min_tension_n=0.5,
+                                        slack_time_s=0.2, gap_s=0.05), EventLog())
     low = np.array([5.0, 0.1])
-    assert mon.check_cables(1.0, taut, low, ["a", "b"]) is None
-    assert mon.check_cables(1.1, taut, np.array([5.0, 5.0]), ["a", "b"]) is None  # recovered
-    assert mon.check_cables(1.2, taut, low, ["a", "b"]) is None
-    assert mon.check_cables(1.39, taut, low, ["a", "b"]) is None
-    assert "cable 1: estimated tension 0.100 N" in mon.check_cables(1.41, taut, low, ["a", "b"])
+    assert mon.check_cables(1.0, taut, low, names) is None
+    assert mon.check_cables(1.1, taut, np.array([5.0, 5.0]), names) is None  # recovered
+    assert mon.check_cables(1.2, taut, low, names) is None
+    assert mon.check_cables(1.39, taut, low, names) is None
+    assert "cable 1: estimated tension 0.100 N" in mon.check_cables(1.41, taut, low, names)
 
 
 def test_gaps_are_counted_once_per_episode_and_the_log_survives_a_kill(tmp_path) -> None:
