@@ -1,6 +1,7 @@
 """Speed and error budget of ``cooplift sim`` on the paper's missions.
 
     python bench/sim.py            # real-time factor of the 30 s paper circle (target 50x)
+    python bench/sim.py --repeat 5 # best and median of 5 runs per mission (default 3)
     python bench/sim.py --budget   # also the load-error budget of docs/reproduction.md
 
 The real-time factor is simulated seconds over wall seconds of the closed loop
@@ -11,6 +12,8 @@ time-series log), after one warm-up run that loads the compiled kernels.
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
 import sys
 from pathlib import Path
 from typing import Any
@@ -58,13 +61,19 @@ def run(name: str, changes: dict[str, Any] | None = None) -> dict[str, Any]:
     return simulate(spec, sv, None, plots=False).metrics
 
 
-def speed() -> None:
+def speed(repeat: int) -> None:
     run("paper-circle", {"duration_s": 1.0})  # warm-up: compiled kernels, imports
-    print("mission                     controller                 sim s   wall s   x real time")
+    print(f"load average {os.getloadavg()[0]:.2f} (2 shared cores: the best of {repeat} runs is "
+          "the least disturbed)")
+    print("mission                     controller                 sim s   best wall s"
+          "   x real time (best, median)")
     for name in ("paper-circle", "paper-circle-ideal-thrust", "paper-circle-free-flying"):
-        m = run(name)
-        print(f"{name:27s} {m['controller']:25s} {m['sim_seconds']:6.1f} {m['wall_seconds']:8.2f}"
-              f" {m['sim_seconds'] / m['wall_seconds']:11.1f}")
+        runs = [run(name) for _ in range(repeat)]
+        m = runs[0]
+        walls = sorted(r["wall_seconds"] for r in runs)
+        sim_s = m["sim_seconds"]
+        print(f"{name:27s} {m['controller']:25s} {sim_s:6.1f} {walls[0]:13.2f}"
+              f" {sim_s / walls[0]:11.1f} {sim_s / statistics.median(walls):8.1f}")
 
 
 STIFF = {"rate_loop": {"MC_ROLLRATE_P": 0.6, "MC_PITCHRATE_P": 0.6, "MC_ROLLRATE_D": 0.0,
@@ -104,8 +113,9 @@ def budget() -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--budget", action="store_true", help="also print the error budget")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per mission (default 3)")
     args = parser.parse_args()
-    speed()
+    speed(max(1, args.repeat))
     if args.budget:
         budget()
 

@@ -107,8 +107,8 @@ class CooperativeLaw:
             backstepping_rates(st.q, self._ew, st.R, self._Tstar, self.m_l, self.mQ, self.l,
                                self.gains.inner_weight, self._w_extra)
         W = rate_law(st.R, self._rstar, self._rsdot, self._Tstar, self.gains.k_Q,
-                     self.gains.k_yaw, self.psi0 + self.psi_rate * t, self.psi_rate,
-                     self._w_extra, self._rates, self._thrust)
+                     self.gains.k_yaw, self.psi0, self.psi_rate, t, self._w_extra,
+                     self._rates, self._thrust)
         v_inner = 0.0 if self.ideal else self.gains.inner_weight * W
         rates, thrust_n, f0, Td0, qd0, rstar, jets, rsdot, x_Qd = law_outputs(
             self._rates, self._Tstar if self.ideal else self._thrust, f, self._Td, self._qd,

@@ -114,8 +114,7 @@ class FreeFlyingLaw:
         if not self.analytic:
             self._rsdot[:] = tangent(self._filter.update(self._rstar.copy(), t), self._rstar)
         W = rate_law(st.R, self._rstar, self._rsdot, self._Tstar, g.k_Q, g.k_yaw,
-                     self.psi0 + self.psi_rate * t, self.psi_rate, self._w0, self._rates,
-                     self._thrust)
+                     self.psi0, self.psi_rate, t, self._w0, self._rates, self._thrust)
         ref = Reference(X[0].copy(), X[1].copy(), xQd[:, 0].copy())
         return ControlOutput(
             body_rates=self._rates.copy(),

@@ -35,9 +35,11 @@ def thrust_direction(f: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray,
 
 @njit(cache=True)
 def rate_law(R: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray, Tstar: np.ndarray,
-             k_Q: float, k_yaw: float, psi_d: np.ndarray, psi_rate: np.ndarray,
+             k_Q: float, k_yaw: float, psi0: np.ndarray, psi_rate: np.ndarray, t: float,
              w_extra: np.ndarray, rates: np.ndarray, thrust: np.ndarray) -> float:
-    """Body rates (n, 3) FRD and thrust (n,) N; returns sum_i (1 - r_i . r*_i)."""
+    """Body rates (n, 3) FRD and thrust (n,) N; returns sum_i (1 - r_i . r*_i).
+
+    The yaw reference is psi_d,i = psi0_i + psi_rate_i t (rad, rad/s, s)."""
     W = 0.0
     for i in range(R.shape[0]):
         r0 = R[i, 0, 2]
@@ -65,7 +67,7 @@ def rate_law(R: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray, Tstar: np.ndar
         psi = math.atan2(R[i, 1, 0], R[i, 0, 0])
         theta = -math.asin(max(-1.0, min(1.0, R[i, 2, 0])))
         phi = math.atan2(R[i, 2, 1], R[i, 2, 2])
-        err = psi_d[i] - psi
+        err = (psi0[i] + psi_rate[i] * t) - psi
         err = math.atan2(math.sin(err), math.cos(err))
         psi_dot = psi_rate[i] + k_yaw * err
         rates[i, 0] = wx
