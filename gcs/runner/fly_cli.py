@@ -75,9 +75,11 @@ def configure_fly(p: argparse.ArgumentParser) -> None:
     p.add_argument("--connect", action="append", metavar="URL",
                    help="a vehicle's connection string, once per vehicle in mission order "
                         "(udpin://0.0.0.0:14540, udpout://host:port, tcp://host:port, "
-                        "/dev/ttyUSB0:921600); none: fly the embedded bridge in lockstep")
+                        "/dev/ttyUSB0:921600); none: the mission's connections.vehicles, "
+                        "and if it has none, fly the embedded bridge in lockstep")
     p.add_argument("--tracker", metavar="URL",
-                   help="the load tracker's connection string (default: vehicle 0's)")
+                   help="the load tracker's connection string (default: the mission's "
+                        "connections.load_tracker, else vehicle 0's)")
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="output directory (default runs/<mission>-<UTC timestamp>)")
     p.add_argument("--duration", type=_seconds, metavar="S", help="override duration_s")
@@ -105,16 +107,19 @@ def run_fly(args: argparse.Namespace) -> int:
         fv = fly_views(spec)
     except (MissionError, ValueError, OSError) as exc:
         return _fail(exc, EXIT_INVALID)
-    if args.connect and len(args.connect) != spec.n:
+    # the mission's own connection strings unless the command line gives some
+    connect = args.connect or list(spec.connections.vehicles) or None
+    tracker = args.tracker or spec.connections.load_tracker
+    if connect and len(connect) != spec.n:
         return _fail(f"--connect: {args.mission} has {spec.n} vehicles, got "
-                     f"{len(args.connect)} connection strings", EXIT_INVALID)
-    if args.connect and args.realtime:
+                     f"{len(connect)} connection strings", EXIT_INVALID)
+    if connect and args.realtime:
         return _fail("--realtime: only for the embedded bridge (real vehicles always are)",
                      EXIT_INVALID)
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     out = args.out if args.out is not None else Path("runs") / f"{spec.name}-{stamp}"
     bar = ProgressBar(not args.quiet, "fly")
-    options = FlyOptions(out_dir=out, connect=args.connect, tracker=args.tracker,
+    options = FlyOptions(out_dir=out, connect=connect, tracker=tracker,
                          realtime=args.realtime, ports=_ports(args), plots=not args.no_plots,
                          progress=bar.update,
                          mission_path=args.mission if args.bridge_process else None,

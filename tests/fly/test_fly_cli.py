@@ -8,7 +8,7 @@ import signal
 import subprocess
 import sys
 
-from conftest import MISSIONS, port_block
+from conftest import MISSIONS, mission_variant, port_block
 
 PY = [sys.executable, "-m", "gcs"]
 
@@ -60,6 +60,14 @@ def test_exit_codes_invalid_mission_and_no_vehicle(tmp_path) -> None:
     assert "sent no HEARTBEAT within 1 s" in r.stderr
     events = [json.loads(x) for x in (tmp_path / "b" / "events.jsonl").read_text().splitlines()]
     assert events[-1]["phase"] == "DONE" and events[-1]["exit_code"] == 3
+    # the mission's own connection strings are used when the command line gives none
+    port = port_block().gcs_base
+    path = mission_variant(tmp_path, "free-flying-quad",
+                           connections={"vehicles": [f"udpin://127.0.0.1:{port}"]})
+    r = subprocess.run(PY + ["fly", str(path), "--connect-timeout", "1", "--quiet",
+                             "--out", str(tmp_path / "c")], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 3 and f"udpin://127.0.0.1:{port}" in r.stderr, r.stderr
 
 
 def _ports_args(ports) -> list[str]:
