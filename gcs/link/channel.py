@@ -2,8 +2,9 @@
 
 Datagram transports are parsed one datagram at a time (a datagram holds whole
 frames; a trailing partial frame is garbage); streams keep their partial frame.
-Each peer address has its own decoder so signing's per-stream timestamps and a
-stream's partial frame never mix between peers.
+Each peer address has its own decoder so a stream's partial frame never mixes
+between peers; signing's per-stream timestamps are shared by all the decoders, so
+a signed frame replayed from another address is still a replay.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ class Channel:
                           initial_timestamp=signing.initial_timestamp,
                           link_id=signing.link_id, allow_unsigned=None)
         self._rx: dict[Addr, mavlink.MAVLink] = {}
+        self._stream_timestamps: dict[tuple[int, int, int], int] = {}  # shared by the decoders
         # sysid -> address it was last heard from (several vehicles on one udpin port)
         self.peer_of: dict[int, Addr] = {}
         self.bad_frames = 0
@@ -61,7 +63,8 @@ class Channel:
             if self._signing is not None:
                 setup_signing(dec, self._signing.key, sign_outgoing=False,
                               initial_timestamp=self._signing.initial_timestamp,
-                              link_id=self._signing.link_id, allow_unsigned=allow_px4_unsigned)
+                              link_id=self._signing.link_id, allow_unsigned=allow_px4_unsigned,
+                              stream_timestamps=self._stream_timestamps)
             self._rx[peer] = dec
         return dec
 

@@ -189,10 +189,6 @@ def test_signed_ports_drop_unsigned_wrong_key_and_replayed_frames(tmp_path: Path
     assert sum(ch.bad_frames for ch in sc.link.channels.values()) > ROUNDS
 
 
-@pytest.mark.xfail(strict=True, reason="gcs/link/channel.py keeps one decoder, hence one "
-                   "signing replay state, per peer address: a recorded signed frame replayed "
-                   "from another address is a 'new stream' and is accepted (fix: share "
-                   "signing.stream_timestamps between the channel's decoders)")
 @pytest.mark.timeout(60)
 def test_signed_frame_replayed_from_another_address_is_dropped(tmp_path: Path) -> None:
     _run(tmp_path, KEY, seed=8, rounds=12, replay_from_rogue=True)

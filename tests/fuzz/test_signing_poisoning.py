@@ -7,16 +7,14 @@ timestamp *before* comparing signatures. So one frame with a wrong signature, th
 victim's stream id and a timestamp an hour ahead makes every later genuine frame
 "old": the link is dead (the vehicle's offboard stream, or the ground station's
 telemetry). Both the emulated autopilots and the ground station decode with
-pymavlink. The bridge verifies first since sim_bridge/autopilot/signing.py's fix;
-the ground station's test is a strict xfail until the same fix there (verify the
-signature before touching ``stream_timestamps``).
+pymavlink. Both verify the signature before touching ``stream_timestamps`` (the MAVLink C
+library's order), each with its own implementation.
 """
 
 from __future__ import annotations
 
 import time
 
-import pytest
 from pymavlink.dialects.v20 import common as mav2
 
 from gcs.link.mav import allow_px4_unsigned, new_codec, setup_signing, signing_timestamp
@@ -70,9 +68,6 @@ def test_bridge_link_survives_a_forged_future_timestamp() -> None:
     assert [m.get_type() for m in codec.decode(later)] == ["SET_ATTITUDE_TARGET"]
 
 
-@pytest.mark.xfail(strict=True, reason="pymavlink stores the stream timestamp before the "
-                   "signature check: a forged future timestamp on a vehicle's stream cuts the "
-                   "ground station's telemetry (gcs/link/mav.py setup_signing)")
 def test_ground_link_survives_a_forged_future_timestamp() -> None:
     now = signing_timestamp(time.time())
     dec = new_codec(255, 190)
