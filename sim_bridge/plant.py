@@ -243,6 +243,10 @@ class Plant:
         for i in range(n):
             self.set_rate_setpoint(i, rates[i], float(thr[i]))
 
+    def set_motor_failure(self, i: int, rotor: int, thrust_scale: float = 0.0) -> None:
+        """Rotor ``rotor`` of vehicle i keeps ``thrust_scale`` of its thrust (0: dead)."""
+        self.sim.degrade_rotor(i, rotor, thrust_scale)
+
     def set_motors_off(self, i: int) -> None:
         self._modes[i] = MODE_OFF
 

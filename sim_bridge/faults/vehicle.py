@@ -3,9 +3,8 @@
 ``VehicleFaultInjector(runtime, faults).install()`` wraps the engine's
 ``advance_to`` (called by the bridge loop, in the bridge's thread), so each fault is
 applied by that thread at the first step at or after its ``at_s``, between two
-physics steps. It edits the runtime's public objects and, for the motor, the
-simulator's packed parameter array (the kernel's per-rotor thrust clamp); a public
-``Plant.set_motor_failure`` would be the cleaner hook.
+physics steps, through the runtime's public objects (``Plant.set_motor_failure``
+for the motor).
 
 Kinds:
 - ``restart``: the autopilot process restarts in flight. From ``at_s`` its motors are
@@ -28,7 +27,6 @@ from dataclasses import dataclass, replace
 
 from ..autopilot.modes import Mode
 from ..autopilot.px4 import EmulatedPX4
-from ..physics.kernel import Q_FMAX, Q_FMIN
 
 FAULT_KINDS = ("restart", "motor", "battery")
 ROTORS = 4
@@ -149,11 +147,7 @@ class VehicleFaultInjector:
         engine._sync(i)
 
     def _motor(self, f: VehicleFault, _now: float) -> None:
-        qp = self.runtime.engine.plant.sim._qp
-        col = Q_FMAX.start + f.rotor
-        qp[f.vehicle, col] *= f.thrust_scale
-        low = Q_FMIN.start + f.rotor
-        qp[f.vehicle, low] = min(qp[f.vehicle, low], qp[f.vehicle, col])
+        self.runtime.engine.plant.set_motor_failure(f.vehicle, f.rotor, f.thrust_scale)
 
     def _battery(self, f: VehicleFault, now: float) -> None:
         ap = self.runtime.engine.autopilots[f.vehicle]

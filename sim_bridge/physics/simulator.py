@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .kernel import advance, evaluate, state_width
-from .params import PhysicsParams
+from .params import Q_FMAX, Q_FMIN, PhysicsParams
 from .state import FreeState, SystemState
 
 
@@ -91,6 +91,18 @@ class CoupledSimulator:
         taken, slack = advance(self._s, cmd, self._scal, self._qp, self.params.dt, steps,
                                self.params.has_load, self._tensions)
         self._finish_advance(before, taken, slack, steps)
+
+    def degrade_rotor(self, i: int, rotor: int, thrust_scale: float) -> None:
+        """Fault: rotor ``rotor`` (0-based, PX4 quad-X order) of quad ``i`` keeps only
+        ``thrust_scale`` (0..1) of its thrust range from now on (0: a dead motor)."""
+        if not 0 <= i < self.n or not 0 <= rotor < 4:
+            raise ValueError(f"rotor: no rotor {rotor} on vehicle {i}")
+        if not 0.0 <= thrust_scale <= 1.0:
+            raise ValueError(f"thrust_scale: must be in [0, 1], got {thrust_scale!r}")
+        hi = Q_FMAX.start + rotor
+        lo = Q_FMIN.start + rotor
+        self._qp[i, hi] *= thrust_scale
+        self._qp[i, lo] = min(self._qp[i, lo], self._qp[i, hi])
 
     def _finish_advance(self, before: np.ndarray, taken: int, slack: int, steps: int) -> None:
         """Book-keeping after the compiled kernel ran ``taken`` of ``steps`` steps."""

@@ -114,3 +114,14 @@ def test_motors_off_falls_and_rests_on_ground():
     plant.set_motors_off(0)
     plant.advance(500)
     assert plant.quad_velocities()[0, 2] > 3.0  # falling (down is +z)
+
+
+def test_dead_rotor_cannot_hold_attitude():
+    plant = airborne_free_plant()
+    plant.set_rate_setpoint(0, np.zeros(3), 1.5 * G / 32)
+    plant.set_motor_failure(0, 0, 0.0)
+    plant.advance(500)
+    assert plant.state.motor_thrust[0, 0] < 1e-3  # the dead rotor gives nothing
+    assert np.abs(plant.body_rates()[0]).max() > 1.0  # and the vehicle tumbles
+    with pytest.raises(ValueError, match="thrust_scale"):
+        plant.set_motor_failure(0, 1, 1.5)
