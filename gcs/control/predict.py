@@ -31,8 +31,8 @@ def predict(state: ControllerState, dt: float, *, load_mass: float | None,
     rates = np.zeros((n, 3)) if ideal else np.asarray(body_rates, dtype=float)
     thrust = np.zeros(n) if ideal else np.asarray(thrust_n, dtype=float)
     f_fixed = np.asarray(thrust_vectors, dtype=float) if ideal else np.zeros((n, 3))
-    R_new = state.R if ideal else rotate_all(state.R, rates, dt)
     if load_mass is None:
+        R_new = state.R if ideal else rotate_all(state.R, rates, dt)
         # free quads: a = g e3 - f / m; f turns with R, integrate by RK4 on (x, v)
         h = dt / substeps
         x, v = state.x_Q.copy(), state.v_Q.copy()
@@ -46,7 +46,7 @@ def predict(state: ControllerState, dt: float, *, load_mass: float | None,
         return ControllerState.trusted(state.t + dt, R_new, state.omega, None, None, None,
                                        None, x, v)
     l = np.asarray(cable_lengths, dtype=float)
-    x_l, v_l, q, dq, x_Q, v_Q = predict_state(state.x_l, state.v_l, state.q, state.dq, state.R,
-                                              thrust, rates, f_fixed, ideal, float(load_mass),
-                                              mQ, l, float(gravity), float(dt), int(substeps))
+    x_l, v_l, q, dq, x_Q, v_Q, R_new = predict_state(
+        state.x_l, state.v_l, state.q, state.dq, state.R, thrust, rates, f_fixed, ideal,
+        float(load_mass), mQ, l, float(gravity), float(dt), int(substeps))
     return ControllerState.trusted(state.t + dt, R_new, state.omega, x_l, v_l, q, dq, x_Q, v_Q)

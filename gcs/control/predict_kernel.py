@@ -160,7 +160,8 @@ def predict_state(x_l: np.ndarray, v_l: np.ndarray, q: np.ndarray, dq: np.ndarra
                   R: np.ndarray, thrust: np.ndarray, rates: np.ndarray, f_fixed: np.ndarray,
                   ideal: bool, m_l: float, mQ: np.ndarray, l: np.ndarray, g: float,
                   dt: float, substeps: int) -> tuple:
-    """``predict_coupled`` on unpacked arrays: returns (x_l, v_l, q, dq, x_Q, v_Q)."""
+    """``predict_coupled`` on unpacked arrays: returns (x_l, v_l, q, dq, x_Q, v_Q, R'),
+    R' = ``rotate_all(R, rates, dt)`` (R itself for the ideal-thrust command)."""
     n = mQ.shape[0]
     x0 = np.empty(6 + 6 * n)
     for m in range(3):
@@ -182,7 +183,8 @@ def predict_state(x_l: np.ndarray, v_l: np.ndarray, q: np.ndarray, dq: np.ndarra
             dqn[i, m] = x[9 + 6 * i + m]
             xQ[i, m] = xl[m] - l[i] * qn[i, m]
             vQ[i, m] = vl[m] - l[i] * dqn[i, m]
-    return xl, vl, qn, dqn, xQ, vQ
+    Rn = R if ideal else rotate_all(R, rates, dt)
+    return xl, vl, qn, dqn, xQ, vQ, Rn
 
 
 @njit(cache=True)

@@ -136,7 +136,7 @@ class ControllerState:
                 and R.shape == (n, 3, 3) and math.isfinite(float(t))):
             q = np.empty((n, 3))
             dq = np.empty((n, 3))
-            if cables_from_positions(x_l, v_l, x_Q, v_Q, q, dq) and all_finite2(R, omega):
+            if cables_from_positions(x_l, v_l, x_Q, v_Q, R, omega, q, dq):
                 return cls.trusted(t, R, omega, x_l, v_l, q, dq, x_Q, v_Q)
         rel = x_l[None, :] - x_Q
         dist = np.linalg.norm(rel, axis=1)

@@ -50,12 +50,15 @@ def _all_finite(a: np.ndarray) -> bool:
 
 @njit(cache=True)
 def cables_from_positions(x_l: np.ndarray, v_l: np.ndarray, x_Q: np.ndarray,
-                          v_Q: np.ndarray, q: np.ndarray, dq: np.ndarray) -> bool:
+                          v_Q: np.ndarray, R: np.ndarray, omega: np.ndarray, q: np.ndarray,
+                          dq: np.ndarray) -> bool:
     """q_i = normalize(x_l - x_Qi); dq_i = tangent part of (v_l - v_Qi) / |x_l - x_Qi|.
 
-    False if an input or output is not finite or a distance is not positive.
+    False if an input (R and omega are only checked) or output is not finite or a
+    distance is not positive.
     """
-    if not (_all_finite(x_l) and _all_finite(v_l) and _all_finite(x_Q) and _all_finite(v_Q)):
+    if not (_all_finite(x_l) and _all_finite(v_l) and _all_finite(x_Q) and _all_finite(v_Q)
+            and _all_finite(R) and _all_finite(omega)):
         return False
     for i in range(x_Q.shape[0]):
         r0 = x_l[0] - x_Q[i, 0]
