@@ -81,10 +81,24 @@ def rotations(quat: np.ndarray) -> np.ndarray:
     return R
 
 
+@njit(cache=True)
+def _tilt_into(R: np.ndarray, out: np.ndarray) -> None:
+    for i in range(R.shape[0]):
+        c = R[i, 2, 2]
+        # NaN stays NaN (np.clip would keep it; min/max would not)
+        out[i] = math.nan if math.isnan(c) else math.degrees(math.acos(min(max(c, -1.0), 1.0)))
+
+
 def tilt_deg(R: np.ndarray) -> np.ndarray:
-    """Angle between each body z axis and the vertical (deg), from (n, 3, 3) rotations."""
-    # np.minimum/np.maximum: the same values as np.clip without its Python-level overhead
-    return np.degrees(np.arccos(np.minimum(np.maximum(R[:, 2, 2], -1.0), 1.0)))
+    """Angle between each body z axis and the vertical (deg), from (n, 3, 3) rotations.
+
+    Compiled (one call instead of four array operations); libm's acos, as numpy's
+    arccos uses unless it has a vector version (then they may differ in the last bit).
+    """
+    R = np.asarray(R, dtype=float)
+    out = np.empty(R.shape[0])
+    _tilt_into(R, out)
+    return out
 
 
 # the default tolerance of ``gcs.flatness.forward.total_tension_singularity``

@@ -12,7 +12,7 @@ import pytest
 
 from gcs.control import ControllerState, quat_to_rotation
 from gcs.flatness import FlatModel, forward
-from gcs.runner.cycle import NominalReference, rotations
+from gcs.runner.cycle import NominalReference, rotations, tilt_deg
 from gcs.runner.recorder import CycleRecord, Recorder
 from gcs.trajectory import Circle
 from sim_bridge.autopilot.rate_loop import RateLoopParams
@@ -50,6 +50,14 @@ def test_rotations_match_the_scalar_formula_and_quat_to_rotation() -> None:
         assert R[i, 0, 1] == k * (x * y - w * z)
         assert R[i, 2, 2] == 1 - k * (x * x + y * y)
     np.testing.assert_allclose(R, quat_to_rotation(quat), atol=1e-14)
+
+
+def test_tilt_matches_the_numpy_expression() -> None:
+    R = rotations(_measured(50)[0])
+    R[3, 2, 2], R[4, 2, 2], R[5, 2, 2] = np.nan, 1.0 + 1e-12, -1.0 - 1e-12
+    expected = np.degrees(np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0)))
+    np.testing.assert_allclose(tilt_deg(R), expected, rtol=1e-15, atol=0)  # NaN == NaN here
+    assert tilt_deg(R)[4] == 0.0 and tilt_deg(R)[5] == 180.0
 
 
 def test_from_positions_fast_path_is_bit_identical() -> None:
