@@ -9,7 +9,7 @@ from gcs.flatness.frame import tension_ratios
 from .cooperative_law import DIAG_WIDTH, law_outputs, outer_loop
 from .filters import DirtyDerivative, tangent
 from .inner_loop import backstepping_rates, rate_law, thrust_direction
-from .output import ControlOutput, LyapunovValues, Reference
+from .output import ControlOutput, LyapunovValues, Reference, fast_frozen
 from .params import ControllerConfig, CooperativeGains
 from .state import ControllerState
 
@@ -113,12 +113,14 @@ class CooperativeLaw:
         rates, thrust_n, f0, Td0, qd0, rstar, jets, rsdot, x_Qd = law_outputs(
             self._rates, self._Tstar if self.ideal else self._thrust, f, self._Td, self._qd,
             self._rstar, self._rsdot, X[0], self.l)
-        return ControlOutput(
+        return fast_frozen(
+            ControlOutput,
             body_rates=rates,
             thrust_n=thrust_n,
             thrust_vectors=f0,
-            lyapunov=LyapunovValues(v_load, v_cable, v_inner, v_load + v_cable + v_inner),
-            reference=Reference(X[0].copy(), X[1].copy(), x_Qd),
+            lyapunov=fast_frozen(LyapunovValues, load=v_load, cable=v_cable, inner=v_inner,
+                                 total=v_load + v_cable + v_inner),
+            reference=fast_frozen(Reference, x_ld=X[0].copy(), v_ld=X[1].copy(), x_Qd=x_Qd),
             desired_tensions=Td0,
             desired_cable_directions=qd0,
             r_star=rstar,

@@ -17,7 +17,7 @@ from gcs.flatness.forward import FlatModel, flat_jets, total_tension_singularity
 
 from .filters import DirtyDerivative, tangent
 from .inner_loop import rate_law, thrust_direction
-from .output import ControlOutput, LyapunovValues, Reference
+from .output import ControlOutput, LyapunovValues, Reference, fast_frozen
 from .params import ControllerConfig, FreeFlyingGains
 from .state import ControllerState
 
@@ -115,12 +115,14 @@ class FreeFlyingLaw:
             self._rsdot[:] = tangent(self._filter.update(self._rstar.copy(), t), self._rstar)
         W = rate_law(st.R, self._rstar, self._rsdot, self._Tstar, g.k_Q, g.k_yaw,
                      self.psi0, self.psi_rate, t, self._w0, self._rates, self._thrust)
-        ref = Reference(X[0].copy(), X[1].copy(), xQd[:, 0].copy())
-        return ControlOutput(
+        ref = fast_frozen(Reference, x_ld=X[0].copy(), v_ld=X[1].copy(), x_Qd=xQd[:, 0].copy())
+        return fast_frozen(
+            ControlOutput,
             body_rates=self._rates.copy(),
             thrust_n=self._thrust.copy(),
             thrust_vectors=self._f[:, 0].copy(),
-            lyapunov=LyapunovValues(v_pos, 0.0, W, v_pos + W),
+            lyapunov=fast_frozen(LyapunovValues, load=v_pos, cable=0.0, inner=W,
+                                 total=v_pos + W),
             reference=ref,
             desired_tensions=Td,
             desired_cable_directions=qd,

@@ -3,8 +3,21 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 import numpy as np
+
+_T = TypeVar("_T")
+
+
+def fast_frozen(cls: type[_T], **fields: Any) -> _T:
+    """An instance of the frozen dataclass ``cls`` without its generated ``__init__``, whose
+    one ``object.__setattr__`` per field costs ~0.2 us (several such objects per control
+    cycle). Only for dataclasses without ``__post_init__``, with every field given
+    (tests/sim/test_fast_paths.py checks the per-cycle objects)."""
+    obj = object.__new__(cls)
+    obj.__dict__.update(fields)
+    return obj
 
 
 @dataclass(frozen=True)

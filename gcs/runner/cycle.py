@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from gcs.control import ControllerState, ControlOutput
+from gcs.control.output import fast_frozen
 from gcs.control.state_kernel import rotations_into
 from gcs.flatness import FlatModel, forward
 from gcs.flatness.frame import cable_targets_k
@@ -188,9 +189,9 @@ class ControlCycle:
         thrust_n = np.asarray(out.thrust_n, dtype=float)
         normalized = np.array([tm.normalized(T) for tm, T in zip(self.thrust_models,
                                                                  thrust_n.tolist(), strict=True)])
-        sp = Setpoints(body_rates=np.asarray(out.body_rates, dtype=float), thrust_n=thrust_n,
-                       thrust_normalized=normalized,
-                       thrust_vectors=np.asarray(out.thrust_vectors, dtype=float))
+        sp = fast_frozen(Setpoints, body_rates=np.asarray(out.body_rates, dtype=float),
+                         thrust_n=thrust_n, thrust_normalized=normalized,
+                         thrust_vectors=np.asarray(out.thrust_vectors, dtype=float))
         if self.compensator is not None:
             self.compensator.commanded(sp.body_rates, sp.thrust_n, sp.thrust_vectors)
         jet = self.trajectory.jet(m.t)
@@ -206,8 +207,8 @@ class ControlCycle:
         tracked = m.x_l if m.x_l is not None else m.x_quads[0]
         tensions = m.tensions if m.tensions is not None else np.full(m.n, np.nan)
         lyap = out.lyapunov
-        record = CycleRecord(
-            t=m.t, x_l=np.asarray(tracked, dtype=float), x_ld=x_ld, tensions=tensions,
+        record = fast_frozen(
+            CycleRecord, t=m.t, x_l=np.asarray(tracked, dtype=float), x_ld=x_ld, tensions=tensions,
             thrust_n=thrust_n, thrust_normalized=normalized, body_rates=sp.body_rates,
             x_quad=m.x_quads, x_quad_ref=x_quad_ref,
             tilt_deg=tilt_deg(R),
@@ -218,4 +219,4 @@ class ControlCycle:
         abort = None
         if self.monitor is not None:
             abort = self.monitor.check(m, record)
-        return CycleResult(setpoints=sp, output=out, record=record, abort=abort)
+        return fast_frozen(CycleResult, setpoints=sp, output=out, record=record, abort=abort)

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from gcs.control.output import fast_frozen
 from sim_bridge.physics import NonFiniteStateError, SlackCableError
 
 from .clock import Clock
@@ -40,7 +41,7 @@ class SimResult:
 def measure(plant: object) -> Measurement:
     """The plant's true state as a Measurement (perfect sensing in ``sim``)."""
     x_quads, v_quads, quat, omega, x_l, v_l = plant.snapshot()  # one compiled copy
-    return Measurement(t=plant.time, x_quads=x_quads, v_quads=v_quads, quat=quat,
+    return fast_frozen(Measurement, t=plant.time, x_quads=x_quads, v_quads=v_quads, quat=quat,
                        omega=omega, x_l=x_l, v_l=v_l,
                        tensions=plant.tensions if plant.physics.has_load else None)
 

@@ -5,6 +5,7 @@ as the reference code they stand in for (numpy expressions, validated constructo
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 
 import numpy as np
@@ -187,3 +188,40 @@ def test_recorder_csv_is_what_csv_writer_writes(tmp_path) -> None:
     assert path.read_bytes() == expected.getvalue().encode("utf-8")
     assert len(rec.row()) == len(recorder.header)
     assert recorder.array()[0, recorder.header.index("thrust_1")] == 1e5
+
+
+
+@pytest.mark.parametrize("name", ["paper-circle", "paper-circle-ideal-thrust",
+                                  "paper-circle-free-flying", "free-flying-quad"])
+def test_per_cycle_objects_have_every_field(name: str) -> None:
+    """The per-cycle dataclasses are built by ``fast_frozen``: each must carry exactly its
+    fields (``dataclasses.replace`` rebuilds it through ``__init__``)."""
+    from sim_helpers import mission
+
+    from gcs.control import make_controller
+    from gcs.mission import views
+    from gcs.mission.preflight import flat_model
+    from gcs.runner.cycle import ControlCycle
+    from gcs.runner.latency import LatencyCompensator
+    from gcs.runner.sim import apply, measure
+
+    spec = mission(name)
+    physics = views.physics_params(spec)
+    plant = Plant(physics, list(views.rate_loop_params(spec)),
+                  views.initial_state(spec, physics))
+    response = views.response_model(spec)
+    cycle = ControlCycle(make_controller(views.controller_config(spec), views.trajectory(spec)),
+                         views.trajectory(spec), views.thrust_models(spec), Recorder(plant.n),
+                         None, LatencyCompensator(response) if response else None,
+                         None if spec.load is None else flat_model(spec, believed=True))
+    for _ in range(3):
+        m = measure(plant)
+        result = cycle.step(m)
+        apply(plant, result.setpoints, spec.controller.kind == "cooperative-ideal-thrust")
+        plant.advance(10)
+    out = result.output
+    for obj in (m, result, result.setpoints, result.record, out, out.lyapunov, out.reference):
+        assert set(vars(obj)) == {f.name for f in dataclasses.fields(obj)}, type(obj).__name__
+        dataclasses.replace(obj)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            obj.t = 0.0  # still frozen
