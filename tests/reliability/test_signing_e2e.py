@@ -55,15 +55,9 @@ def _assert_key_nowhere(key: bytes, out_dir: Path, *texts: str) -> None:
         assert not any(n.decode("latin-1") in text for n in needles)
 
 
-UNSIGNED_TRACKER = pytest.mark.xfail(strict=True, reason=(
-    "the embedded bridge's load tracker does not sign: gcs/runner/fly_setup.bridge_setup "
-    "does not pass the key to MocapConfig.signing_key, and the keyed ground station drops "
-    "unsigned ODOMETRY: 'preflight: no fresh telemetry from load'"))
-
-
 @pytest.mark.timeout(120)
 @pytest.mark.parametrize("base", [ROOT / "mission_configs" / "free-flying-quad.yaml",
-                                  pytest.param(PAPER_CIRCLE, marks=UNSIGNED_TRACKER)],
+                                  PAPER_CIRCLE],
                          ids=["free-flying-quad", "paper-circle"])
 def test_fly_with_a_key_flies_and_never_logs_it(tmp_path: Path, base: Path) -> None:
     import subprocess
