@@ -6,6 +6,7 @@ Each ``jet(t)`` returns x_ld and its derivatives 1..5 (Assumption 3), exactly.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -39,6 +40,22 @@ def _duration(value: float) -> float:
     return v
 
 
+def _check_fields(shape: object, *checks: tuple[str, Callable[[str, float], object]]) -> None:
+    """Replace each named field of a frozen shape by its checked value, in order, then
+    ``duration``; a bad field raises the check's ValueError naming it."""
+    for name, check in checks:
+        object.__setattr__(shape, name, check(name, getattr(shape, name)))
+    object.__setattr__(shape, "duration", _duration(shape.duration))
+
+
+def _circle_jet(radius: float, angular_rate: float, t: float) -> np.ndarray:
+    """Jet of [A sin(w t), A cos(w t), 0] about the origin (Circle and Helix share it)."""
+    j = np.zeros((JET_ORDER + 1, 3))
+    j[:, 0] = _sin_jet(radius, angular_rate, 0.0, t)
+    j[:, 1] = _sin_jet(radius, angular_rate, math.pi / 2, t)
+    return j
+
+
 @dataclass(frozen=True)
 class Hover:
     """Constant position (m, NED)."""
@@ -47,8 +64,7 @@ class Hover:
     duration: float = math.inf
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "position", _vec3("position", self.position))
-        object.__setattr__(self, "duration", _duration(self.duration))
+        _check_fields(self, ("position", _vec3))
 
     def jet(self, t: float) -> np.ndarray:
         j = np.zeros((JET_ORDER + 1, 3))
@@ -66,15 +82,11 @@ class Circle:
     duration: float = math.inf
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "radius", _positive("radius", self.radius))
-        object.__setattr__(self, "angular_rate", _finite("angular_rate", self.angular_rate))
-        object.__setattr__(self, "center", _vec3("center", self.center))
-        object.__setattr__(self, "duration", _duration(self.duration))
+        _check_fields(self, ("radius", _positive), ("angular_rate", _finite),
+                      ("center", _vec3))
 
     def jet(self, t: float) -> np.ndarray:
-        j = np.zeros((JET_ORDER + 1, 3))
-        j[:, 0] = _sin_jet(self.radius, self.angular_rate, 0.0, t)
-        j[:, 1] = _sin_jet(self.radius, self.angular_rate, math.pi / 2, t)
+        j = _circle_jet(self.radius, self.angular_rate, t)
         j[0] += self.center
         return j
 
@@ -92,18 +104,12 @@ class Helix:
     duration: float = math.inf
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "radius", _positive("radius", self.radius))
-        object.__setattr__(self, "angular_rate", _finite("angular_rate", self.angular_rate))
-        object.__setattr__(self, "altitude_amplitude",
-                           _finite("altitude_amplitude", self.altitude_amplitude))
-        object.__setattr__(self, "altitude_rate", _finite("altitude_rate", self.altitude_rate))
-        object.__setattr__(self, "center", _vec3("center", self.center))
-        object.__setattr__(self, "duration", _duration(self.duration))
+        _check_fields(self, ("radius", _positive), ("angular_rate", _finite),
+                      ("altitude_amplitude", _finite), ("altitude_rate", _finite),
+                      ("center", _vec3))
 
     def jet(self, t: float) -> np.ndarray:
-        j = np.zeros((JET_ORDER + 1, 3))
-        j[:, 0] = _sin_jet(self.radius, self.angular_rate, 0.0, t)
-        j[:, 1] = _sin_jet(self.radius, self.angular_rate, math.pi / 2, t)
+        j = _circle_jet(self.radius, self.angular_rate, t)
         j[:, 2] = _sin_jet(self.altitude_amplitude, self.altitude_rate, 0.0, t)
         j[0] += self.center
         return j
@@ -121,11 +127,8 @@ class FigureEight:
     duration: float = math.inf
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "length", _positive("length", self.length))
-        object.__setattr__(self, "width", _positive("width", self.width))
-        object.__setattr__(self, "angular_rate", _finite("angular_rate", self.angular_rate))
-        object.__setattr__(self, "center", _vec3("center", self.center))
-        object.__setattr__(self, "duration", _duration(self.duration))
+        _check_fields(self, ("length", _positive), ("width", _positive),
+                      ("angular_rate", _finite), ("center", _vec3))
 
     def jet(self, t: float) -> np.ndarray:
         j = np.zeros((JET_ORDER + 1, 3))
