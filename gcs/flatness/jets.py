@@ -33,9 +33,7 @@ def dot_k(a: np.ndarray, b: np.ndarray, k: int) -> float:
 @njit(cache=True)
 def scale_k(s: np.ndarray, v: np.ndarray, k: int, out: np.ndarray) -> None:
     """out[:] = k-th derivative of s v (scalar jet s, vector jet v)."""
-    out[0] = 0.0
-    out[1] = 0.0
-    out[2] = 0.0
+    out[:] = 0.0
     for j in range(k + 1):
         c = BINOM[k, j] * s[j]
         out[0] += c * v[k - j, 0]
@@ -46,9 +44,7 @@ def scale_k(s: np.ndarray, v: np.ndarray, k: int, out: np.ndarray) -> None:
 @njit(cache=True)
 def cross_k(a: np.ndarray, b: np.ndarray, k: int, out: np.ndarray) -> None:
     """out[:] = k-th derivative of a x b."""
-    out[0] = 0.0
-    out[1] = 0.0
-    out[2] = 0.0
+    out[:] = 0.0
     for j in range(k + 1):
         c = BINOM[k, j]
         x = a[j]
