@@ -16,9 +16,16 @@ import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, TypeVar
 
 from gcs.mission import CONTROLLER_KINDS, MissionError, MissionSpec, load_mission, with_overrides
 from gcs.runner.fly_cli import FLY_EXIT_HELP, configure_bridge, configure_fly, run_bridge, run_fly
+
+if TYPE_CHECKING:
+    from gcs.mission.preflight import PreflightReport
+    from gcs.runner.simulate import SimViews
+
+_Built = TypeVar("_Built")
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 
@@ -67,6 +74,48 @@ def _load(args: argparse.Namespace) -> MissionSpec:
     return spec
 
 
+def _load_feasible(
+    args: argparse.Namespace, build: Callable[[MissionSpec], _Built],
+) -> tuple[MissionSpec, PreflightReport, _Built] | int:
+    """Load, preflight and ``build`` from the mission; an int is the exit code of a refusal
+    (invalid mission: 2, infeasible: 1, its one line printed)."""
+    from gcs.mission.preflight import preflight
+
+    try:
+        spec = _load(args)
+        report = preflight(spec)
+        built = build(spec)
+    except MissionError as exc:
+        return _fail(exc, EXIT_INVALID)
+    except ValueError as exc:  # a view refused a combination the schema let through
+        return _fail(f"{args.mission}: {exc}", EXIT_INVALID)
+    if not report.feasible:
+        return _fail(f"{args.mission}: infeasible: {report.first_violation}", EXIT_FAILED)
+    return spec, report, built
+
+
+def build_sim_views(spec: MissionSpec) -> SimViews:
+    """Both views of a mission for an in-process run: the simulator's (physics, rate loops,
+    initial state) and the controller's (controller, trajectory, thrust models, limits)."""
+    from gcs.control import make_controller
+    from gcs.mission import views
+    from gcs.mission.preflight import flat_model
+    from gcs.runner.simulate import SimViews
+
+    physics = views.physics_params(spec)
+    return SimViews(
+        physics=physics,
+        rate_loops=views.rate_loop_params(spec),
+        initial_state=views.initial_state(spec, physics),
+        controller=make_controller(views.controller_config(spec), views.trajectory(spec)),
+        trajectory=views.trajectory(spec),
+        thrust_models=views.thrust_models(spec),
+        limits=views.safety_limits(spec),
+        response=views.response_model(spec),
+        flat_model=None if spec.load is None else flat_model(spec, believed=True),
+    )
+
+
 # --- check ---------------------------------------------------------------------------
 def _configure_check(p: argparse.ArgumentParser) -> None:
     p.add_argument("mission", type=Path, help="mission file (YAML)")
@@ -75,17 +124,10 @@ def _configure_check(p: argparse.ArgumentParser) -> None:
 
 
 def _run_check(args: argparse.Namespace) -> int:
-    from gcs.mission.preflight import preflight
-
-    try:
-        spec = _load(args)
-        report = preflight(spec)
-    except MissionError as exc:
-        return _fail(exc, EXIT_INVALID)
-    except ValueError as exc:  # a view refused a combination the schema let through
-        return _fail(f"{args.mission}: {exc}", EXIT_INVALID)
-    if not report.feasible:
-        return _fail(f"{args.mission}: infeasible: {report.first_violation}", EXIT_FAILED)
+    loaded = _load_feasible(args, lambda spec: None)
+    if isinstance(loaded, int):
+        return loaded
+    _, report, _ = loaded
     print(f"{args.mission}: feasible: {report.summary}")
     return EXIT_OK
 
@@ -100,32 +142,12 @@ def _configure_sim(p: argparse.ArgumentParser) -> None:
 
 
 def _run_sim(args: argparse.Namespace) -> int:
-    from gcs.control import make_controller
-    from gcs.mission import views
-    from gcs.mission.preflight import flat_model, preflight
-    from gcs.runner.simulate import SimViews, simulate
+    from gcs.runner.simulate import simulate
 
-    try:
-        spec = _load(args)
-        report = preflight(spec)
-        physics = views.physics_params(spec)
-        sim_views = SimViews(
-            physics=physics,
-            rate_loops=views.rate_loop_params(spec),
-            initial_state=views.initial_state(spec, physics),
-            controller=make_controller(views.controller_config(spec), views.trajectory(spec)),
-            trajectory=views.trajectory(spec),
-            thrust_models=views.thrust_models(spec),
-            limits=views.safety_limits(spec),
-            response=views.response_model(spec),
-            flat_model=None if spec.load is None else flat_model(spec, believed=True),
-        )
-    except MissionError as exc:
-        return _fail(exc, EXIT_INVALID)
-    except ValueError as exc:  # a view refused a combination the schema let through
-        return _fail(f"{args.mission}: {exc}", EXIT_INVALID)
-    if not report.feasible:
-        return _fail(f"{args.mission}: infeasible: {report.first_violation}", EXIT_FAILED)
+    loaded = _load_feasible(args, build_sim_views)
+    if isinstance(loaded, int):
+        return loaded
+    spec, _, sim_views = loaded
     out_dir = args.out if args.out is not None else Path("runs") / spec.name
     try:
         out_dir.mkdir(parents=True, exist_ok=True)

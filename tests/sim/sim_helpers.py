@@ -7,11 +7,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from gcs.control import make_controller
-from gcs.mission import MissionSpec, load_mission, views
+from gcs.cli import build_sim_views
+from gcs.mission import MissionSpec, load_mission
 from gcs.mission.loader import validate_mission
-from gcs.mission.preflight import flat_model
-from gcs.runner.simulate import SimOutcome, SimViews, simulate
+from gcs.runner.simulate import SimOutcome, simulate
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -29,16 +28,4 @@ def mission(name: str, **changes: Any) -> MissionSpec:
 
 
 def run(spec: MissionSpec, out_dir: Path | None = None) -> SimOutcome:
-    physics = views.physics_params(spec)
-    sim_views = SimViews(
-        physics=physics,
-        rate_loops=views.rate_loop_params(spec),
-        initial_state=views.initial_state(spec, physics),
-        controller=make_controller(views.controller_config(spec), views.trajectory(spec)),
-        trajectory=views.trajectory(spec),
-        thrust_models=views.thrust_models(spec),
-        limits=views.safety_limits(spec),
-        response=views.response_model(spec),
-        flat_model=None if spec.load is None else flat_model(spec, believed=True),
-    )
-    return simulate(spec, sim_views, out_dir, plots=False)
+    return simulate(spec, build_sim_views(spec), out_dir, plots=False)
