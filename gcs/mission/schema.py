@@ -3,8 +3,8 @@
 Top-level sections: ``vehicles``, ``load``, ``controller``, ``schedule`` (flat
 outputs), ``trajectory``, ``duration_s``, ``initial``, ``safety``, ``simulation``,
 and the ground-station sections ``connections``, ``end``, ``monitor``, ``abort``,
-``bridge`` (optional, with defaults). Profiles named by string are resolved by
-``gcs.mission.loader`` before this schema sees the data.
+``bridge``, ``faults`` (optional, with defaults; no faults by default). Profiles
+named by string are resolved by ``gcs.mission.loader`` before this schema sees the data.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from .types import (
     STANDARD_GRAVITY,
     Angle,
     Beta,
+    Fraction,
     Length,
     Mass,
     Name,
@@ -174,6 +175,55 @@ class SimulationSpec(Section):
         return self
 
 
+class LinkFaultSettings(Section):
+    """One direction of a link's injected faults (``sim_bridge.faults.LinkFaults``):
+    probabilities per datagram, seconds of the run's clock."""
+
+    loss: Fraction = 0.0
+    delay_s: NonNegativeReal = 0.0
+    jitter_s: NonNegativeReal = 0.0
+    duplicate: Fraction = 0.0
+    reorder: Fraction = 0.0
+    reorder_hold_s: NonNegativeReal = 0.05
+    corrupt: Fraction = 0.0
+    corrupt_bits: Annotated[int, Field(strict=True, ge=1, le=64)] = 1
+    blackouts: list[tuple[NonNegativeReal, NonNegativeReal]] = Field(
+        default_factory=list, max_length=100)
+    # None: link k (vehicles 0..n-1, then the load tracker) gets simulation.seed + k
+    seed: Seed | None = None
+
+    @model_validator(mode="after")
+    def _windows(self) -> LinkFaultSettings:
+        for k, (t_start, t_end) in enumerate(self.blackouts):
+            if not t_end > t_start:
+                raise ValueError(f"blackouts[{k}]: t_end must be above t_start")
+        return self
+
+
+class LinkFaultsSpec(LinkFaultSettings):
+    """Both directions: the settings apply to each, ``uplink`` (ground -> vehicle) and
+    ``downlink`` (vehicle -> ground) override them."""
+
+    uplink: LinkFaultSettings | None = None
+    downlink: LinkFaultSettings | None = None
+
+
+class FaultsSpec(Section):
+    """Link faults ``cooplift fly`` injects on the embedded bridge's links (default
+    none): ``vehicles`` on every vehicle link, or ``per_vehicle`` one entry per vehicle
+    in mission order; ``load_tracker`` on the tracker's link."""
+
+    vehicles: LinkFaultsSpec | None = None
+    per_vehicle: list[LinkFaultsSpec] | None = Field(default=None, max_length=16)
+    load_tracker: LinkFaultsSpec | None = None
+
+    @model_validator(mode="after")
+    def _one_way(self) -> FaultsSpec:
+        if self.vehicles is not None and self.per_vehicle is not None:
+            raise ValueError("give vehicles (every link) or per_vehicle, not both")
+        return self
+
+
 class MissionSpec(Section):
     name: Name
     description: str = ""
@@ -191,11 +241,16 @@ class MissionSpec(Section):
     monitor: MonitorSpec = Field(default_factory=MonitorSpec)
     abort: AbortSpec = Field(default_factory=AbortSpec)
     bridge: BridgeSpec = Field(default_factory=BridgeSpec)
+    faults: FaultsSpec = Field(default_factory=FaultsSpec)
 
     @model_validator(mode="after")
     def _consistent(self) -> MissionSpec:
         n = len(self.vehicles)
         kind = self.controller.kind
+        per_vehicle = self.faults.per_vehicle
+        if per_vehicle is not None and len(per_vehicle) != n:
+            raise ValueError(f"faults.per_vehicle: expected {n} entries (one per vehicle), "
+                             f"got {len(per_vehicle)}")
         c = self.controller
         if (kind in ("cooperative", "single-slung-load") and c.r_star_derivative == "analytic"
                 and c.cable_direction_derivative == "filtered"):

@@ -28,9 +28,10 @@ from gcs.runner.latency import ResponseModel
 from gcs.runner.monitor import SafetyLimits
 from gcs.trajectory import Circle, Helix, Hover, Trajectory
 from sim_bridge.autopilot.rate_loop import RateLoopParams
+from sim_bridge.faults import LinkFaults, faults_per_direction
 from sim_bridge.physics import FreeState, PhysicsParams, QuadrotorParams, SystemState, hover_state
 
-from .schema import CircleSpec, HelixSpec, MissionSpec
+from .schema import CircleSpec, HelixSpec, LinkFaultsSpec, MissionSpec
 
 FREE_FLYING_KINDS = ("free-flying", "free-flying-quad")
 
@@ -221,3 +222,32 @@ def safety_limits(spec: MissionSpec) -> SafetyLimits:
         geofence_min=None if fence is None else tuple(fence.min),
         geofence_max=None if fence is None else tuple(fence.max),
     )
+
+
+# --- link faults (the embedded bridge's links, for fly) -----------------------------
+LinkFaultPair = tuple[LinkFaults, LinkFaults]  # (uplink, downlink)
+
+
+def _fault_pair(entry: LinkFaultsSpec | None, seed: int, where: str) -> LinkFaultPair | None:
+    if entry is None:
+        return None
+    values = entry.model_dump(exclude={"uplink", "downlink"})
+    if values["seed"] is None:
+        values["seed"] = seed
+    for name in ("uplink", "downlink"):  # an override holds only what it sets
+        own = getattr(entry, name)
+        if own is not None:
+            values[name] = own.model_dump(exclude_unset=True, exclude_none=True)
+    pair = faults_per_direction(values, where)
+    return None if all(f.is_clean for f in pair) else pair
+
+
+def link_faults(spec: MissionSpec) -> tuple[list[LinkFaultPair | None], LinkFaultPair | None]:
+    """The ``faults`` section as ``sim_bridge.faults`` settings: per vehicle link and for
+    the load tracker ``(uplink, downlink)``, None for a clean link. Link k (vehicles
+    0..n-1, then the tracker) defaults to seed ``simulation.seed + k``."""
+    f, base = spec.faults, spec.simulation.seed
+    entries = f.per_vehicle if f.per_vehicle is not None else [f.vehicles] * spec.n
+    where = "faults.per_vehicle" if f.per_vehicle is not None else "faults.vehicles"
+    vehicles = [_fault_pair(e, base + i, where) for i, e in enumerate(entries)]
+    return vehicles, _fault_pair(f.load_tracker, base + spec.n, "faults.load_tracker")
