@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import errno
 import socket
+from collections.abc import Callable
 from dataclasses import dataclass
 
 Addr = tuple[str, int] | str
@@ -101,15 +102,34 @@ class Transport:
         self.closed = True
 
 
-class _UdpTransport(Transport):
+class _SocketTransport(Transport):
+    """A transport over one socket, ``self.sock`` (UDP and TCP share its send and close)."""
+
+    sock: socket.socket
+
+    def fileno(self) -> int:
+        return self.sock.fileno()
+
+    def _sent(self, send: Callable[..., object], *args: object) -> bool:
+        """Run one socket send; an OSError counts in ``send_errors`` and reads as not sent."""
+        try:
+            send(*args)
+            return True
+        except OSError:
+            self.send_errors += 1
+            return False
+
+    def close(self) -> None:
+        super().close()
+        self.sock.close()
+
+
+class _UdpTransport(_SocketTransport):
     def __init__(self, endpoint: Endpoint, sock: socket.socket) -> None:
         super().__init__(endpoint)
         self.sock = sock
         self.sock.setblocking(False)
         self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, _RCVBUF)
-
-    def fileno(self) -> int:
-        return self.sock.fileno()
 
     def recv(self, limit: int) -> list[tuple[bytes, Addr]]:
         out: list[tuple[bytes, Addr]] = []
@@ -132,16 +152,7 @@ class _UdpTransport(Transport):
     def send(self, data: bytes, peer: Addr | None) -> bool:
         if peer is None or isinstance(peer, str):
             return False
-        try:
-            self.sock.sendto(data, peer)
-            return True
-        except OSError:
-            self.send_errors += 1
-            return False
-
-    def close(self) -> None:
-        super().close()
-        self.sock.close()
+        return self._sent(self.sock.sendto, data, peer)
 
 
 class UdpIn(_UdpTransport):
@@ -182,7 +193,7 @@ class UdpOut(_UdpTransport):
         return (addr[0], addr[1]) == self.default_peer
 
 
-class TcpClient(Transport):
+class TcpClient(_SocketTransport):
     """A TCP connection to host:port (a stream: frames may straddle reads)."""
 
     is_stream = True
@@ -197,9 +208,6 @@ class TcpClient(Transport):
         self.sock.setblocking(False)
         self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self.default_peer = str(endpoint)
-
-    def fileno(self) -> int:
-        return self.sock.fileno()
 
     def recv(self, limit: int) -> list[tuple[bytes, Addr]]:
         out: list[tuple[bytes, Addr]] = []
@@ -220,16 +228,7 @@ class TcpClient(Transport):
     def send(self, data: bytes, peer: Addr | None) -> bool:
         if self.closed:
             return False
-        try:
-            self.sock.sendall(data)
-            return True
-        except OSError:
-            self.send_errors += 1
-            return False
-
-    def close(self) -> None:
-        super().close()
-        self.sock.close()
+        return self._sent(self.sock.sendall, data)
 
 
 class SerialPort(Transport):
