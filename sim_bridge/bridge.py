@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable, Sequence
+from typing import Any
 
 from .autopilot.config import AutopilotConfig
 from .autopilot.modes import Mode
@@ -85,12 +86,20 @@ def run_bridge(config: BridgeConfig, physics: PhysicsParams, rate_loops: Sequenc
         runtime.close()
 
 
-def _process_main(args: tuple, clock_mode: str, stop, conn) -> None:
-    runtime = BridgeRuntime(*args, clock_mode=clock_mode)
+def opened_in_child(open_: Callable[[], object], conn: Any) -> bool:
+    """Open a bridge in a spawned child: an OSError (a port taken...) goes to the parent
+    as ``("error", text)`` on ``conn`` and reads False (the child then ends)."""
     try:
-        runtime.open()
+        open_()
     except OSError as exc:
         conn.send(("error", str(exc)))
+        return False
+    return True
+
+
+def _process_main(args: tuple, clock_mode: str, stop, conn) -> None:
+    runtime = BridgeRuntime(*args, clock_mode=clock_mode)
+    if not opened_in_child(runtime.open, conn):
         return
     conn.send(("ready", runtime.describe()))
     flag = threading.Event()

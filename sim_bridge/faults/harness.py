@@ -41,15 +41,12 @@ POLL_S = 0.1
 def _serve(setup: tuple, clock_mode: str, faults: tuple[VehicleFault, ...], notify: bool,
            conn: Any) -> None:
     """The child: run the bridge with the audit and the fault injector until told."""
-    from ..bridge import Bridge
+    from ..bridge import Bridge, opened_in_child
     from .audit import LinkAudit
     from .vehicle import VehicleFaultInjector
 
     bridge = Bridge(*setup, clock_mode=clock_mode)
-    try:
-        bridge.start()
-    except OSError as exc:
-        conn.send(("error", str(exc)))
+    if not opened_in_child(bridge.start, conn):
         return
     # CLOCK_MONOTONIC is one clock for every process of the machine: setpoint arrivals
     # compare with the parent's (and the ground station's) event times
