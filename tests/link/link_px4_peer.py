@@ -12,8 +12,13 @@ from __future__ import annotations
 import socket
 import threading
 import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Self
 
 from pymavlink.dialects.v20 import common as mavlink
+
+if TYPE_CHECKING:
+    from gcs.link import GroundLink
 
 OFFBOARD = 6 << 16
 LOITER = 4 << 16 | 3 << 24
@@ -33,7 +38,44 @@ def free_udp_port() -> int:
     return port
 
 
-class Px4Peer:
+def pump_until(link: GroundLink, cond: Callable[[], bool], timeout_s: float = 2.0,
+               each: Callable[[], object] | None = None) -> bool:
+    """Poll the link (calling ``each`` first, e.g. a peer's step) until ``cond()`` holds or
+    ``timeout_s`` passes; whether it held."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if each is not None:
+            each()
+        link.poll()
+        if cond():
+            return True
+        link.wait_readable(0.01)
+    return False
+
+
+class _PeerThread:
+    """A peer whose socket ``self.sock`` is served by ``self._run`` on a daemon thread."""
+
+    sock: socket.socket
+
+    def _init_thread(self) -> None:
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self) -> None:
+        raise NotImplementedError
+
+    def start(self) -> Self:
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+        self.sock.close()
+
+
+class Px4Peer(_PeerThread):
     """PX4-like vehicle: HEARTBEAT, ATTITUDE_QUATERNION, LOCAL_POSITION_NED, commands.
 
     bind_port: its own port; remote_port: the GCS port it sends to until it hears a peer.
@@ -76,19 +118,9 @@ class Px4Peer:
         self.commands: list[object] = []
         self.acks_sent = 0
         self.unsigned_rejected = 0
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._init_thread()
 
     # -- plumbing -------------------------------------------------------------
-    def start(self) -> Px4Peer:
-        self._thread.start()
-        return self
-
-    def stop(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2.0)
-        self.sock.close()
-
     def send(self, msg) -> None:
         if self.silent:
             return
@@ -230,7 +262,7 @@ class Px4Peer:
             self._ack(m, mavlink.MAV_RESULT_DENIED)
 
 
-class TrackerPeer:
+class TrackerPeer(_PeerThread):
     """A motion-capture source: HEARTBEAT (MAV_AUTOPILOT_INVALID) and ODOMETRY (MOCAP)."""
 
     def __init__(self, remote_port: int, sysid: int = 100, hz: float = 100.0,
@@ -243,17 +275,7 @@ class TrackerPeer:
         self.period = 1.0 / hz
         self.x, self.v, self.estimator = list(x), list(v), estimator
         self.silent = False
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
-
-    def start(self) -> TrackerPeer:
-        self._thread.start()
-        return self
-
-    def stop(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2.0)
-        self.sock.close()
+        self._init_thread()
 
     def _send(self, msg) -> None:
         if not self.silent:

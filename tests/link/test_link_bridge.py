@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 import pytest
-from link_px4_peer import free_udp_port
+from link_px4_peer import free_udp_port, pump_until
 
 from gcs.link import GroundLink, LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
 
@@ -16,18 +16,6 @@ presets = pytest.importorskip("sim_bridge.runtime.presets")
 
 def _ports(n: int) -> list[int]:
     return [free_udp_port() for _ in range(n)]
-
-
-def _pump(link: GroundLink, cond, timeout_s: float, each=None) -> bool:
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        if each is not None:
-            each()
-        link.poll()
-        if cond():
-            return True
-        link.wait_readable(0.01)
-    return False
 
 
 @pytest.fixture
@@ -56,13 +44,13 @@ def test_bridge_two_vehicles_discovered_and_streams_raised(two_on_ground) -> Non
     assert all(v.mode == "AUTO.LOITER" and v.armed is False for v in report.vehicles)
     assert all(v.autopilot.flight_sw == "1.16.0" for v in report.vehicles)
     assert all(r.accepted for v in report.vehicles for r in v.setup), str(report)
-    assert _pump(link, lambda: link.snapshot().ok, 2.0)
+    assert pump_until(link, lambda: link.snapshot().ok, 2.0)
     m = link.snapshot()
     assert np.allclose(m.x_Q[:, :2], [[0.0, 0.0], [0.0, 2.0]], atol=0.05)
     # ATTITUDE_QUATERNION raised to 100 Hz: count over half a second
     n0 = link.vehicles[0].telemetry.counts.get("ATTITUDE_QUATERNION", 0)
     t0 = time.monotonic()
-    _pump(link, lambda: False, 0.5)
+    pump_until(link, lambda: False, 0.5)
     rate = (link.vehicles[0].telemetry.counts["ATTITUDE_QUATERNION"] - n0) / (
         time.monotonic() - t0)
     assert rate > 70.0, rate
@@ -79,7 +67,7 @@ def test_bridge_arm_refused_without_stream_then_offboard_flight_starts(two_on_gr
     def stream() -> None:
         link.send_rates_thrust(0, (0.0, 0.0, 0.0), 0.3)
 
-    _pump(link, lambda: False, 0.5, each=stream)  # a fresh offboard keep-alive
+    pump_until(link, lambda: False, 0.5, each=stream)  # a fresh offboard keep-alive
     res = link.arm(0, while_waiting=stream)
     assert res.accepted, str(res)
     assert link.wait_armed(0, True, 2.5, while_waiting=stream)
@@ -91,11 +79,11 @@ def test_bridge_arm_refused_without_stream_then_offboard_flight_starts(two_on_gr
 def test_bridge_silent_vehicle_is_detected_stale(two_on_ground) -> None:
     bridge, link = two_on_ground
     assert link.connect(timeout_s=5.0).ok
-    assert _pump(link, lambda: link.snapshot().ok, 2.0)
+    assert pump_until(link, lambda: link.snapshot().ok, 2.0)
     ep = bridge.runtime.endpoints.vehicles[1][0]
     ep.send = lambda msgs: None  # vehicle 1's socket stops sending (the peer, not the link)
     both = {"vehicle 1.attitude", "vehicle 1.position"}
-    assert _pump(link, lambda: set(link.snapshot().stale) >= both, 1.5)
+    assert pump_until(link, lambda: set(link.snapshot().stale) >= both, 1.5)
     m = link.snapshot()
     assert set(m.stale) == both, m.stale  # vehicle 0 still fresh
     assert m.ages["vehicle 1.position"] > 0.3 > m.ages["vehicle 0.position"]
@@ -116,7 +104,7 @@ def test_bridge_load_tracker_shares_vehicle_0_port_and_cables_match() -> None:
     try:
         report = link.connect(timeout_s=5.0)
         assert report.ok, str(report)
-        assert _pump(link, lambda: link.snapshot().ok, 2.0)
+        assert pump_until(link, lambda: link.snapshot().ok, 2.0)
         m = link.snapshot()
         tilt = np.deg2rad(30.0)
         az = 2 * np.pi * np.arange(3) / 3
@@ -144,7 +132,7 @@ def test_bridge_signed_link() -> None:
         report = link.connect(timeout_s=5.0)
         assert report.ok and all(r.accepted for r in report.vehicles[0].setup), str(report)
         assert link.set_mode(0, "OFFBOARD").accepted
-        assert _pump(link, lambda: link.vehicles[0].mode == "OFFBOARD", 2.5)
+        assert pump_until(link, lambda: link.vehicles[0].mode == "OFFBOARD", 2.5)
         assert link.vehicles[0].telemetry.position is not None
     finally:
         link.close()

@@ -7,6 +7,7 @@ import socket
 import threading
 import time
 
+from link_px4_peer import pump_until
 from pymavlink.dialects.v20 import common as mavlink
 
 from gcs.link import GroundLink, LinkConfig, VehicleEndpoint
@@ -27,18 +28,8 @@ def _frames(sysid: int) -> bytes:
     return out
 
 
-def _pump(link: GroundLink, cond, timeout_s: float = 2.0) -> bool:
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        link.poll()
-        if cond():
-            return True
-        link.wait_readable(0.01)
-    return False
-
-
 def _check(link: GroundLink) -> None:
-    assert _pump(link, lambda: link.vehicles[0].telemetry.position is not None)
+    assert pump_until(link, lambda: link.vehicles[0].telemetry.position is not None)
     v = link.vehicles[0]
     assert v.sysid == 7 and v.mode == "OFFBOARD"
     assert list(v.telemetry.position.x) == [1.0, 2.0, -3.0]

@@ -6,20 +6,10 @@ import math
 import time
 
 import numpy as np
-from link_px4_peer import Px4Peer, TrackerPeer, free_udp_port
+from link_px4_peer import Px4Peer, TrackerPeer, free_udp_port, pump_until
 from pymavlink.dialects.v20 import common as mavlink
 
 from gcs.link import GroundLink, LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
-
-
-def _pump_until(link: GroundLink, cond, timeout_s: float = 2.0) -> bool:
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        link.poll()
-        if cond():
-            return True
-        link.wait_readable(0.01)
-    return False
 
 
 def test_snapshot_gives_vehicles_load_and_cables_in_one_frame() -> None:
@@ -39,7 +29,7 @@ def test_snapshot_gives_vehicles_load_and_cables_in_one_frame() -> None:
     try:
         report = link.connect(timeout_s=3.0)
         assert report.ok, str(report)
-        assert _pump_until(link, lambda: link.snapshot().ok)
+        assert pump_until(link, lambda: link.snapshot().ok)
         m = link.snapshot()
         assert np.allclose(m.quat[0], quat) and np.allclose(m.omega[0], [0.01, 0.02, 0.03])
         assert np.allclose(m.x_Q, [[0.5, 0.0, -1.0], [0.0, -1.0, -1.0]])
@@ -70,14 +60,14 @@ def test_a_silent_vehicle_goes_stale_and_comes_back() -> None:
     link = GroundLink(cfg)
     try:
         assert link.connect(timeout_s=3.0).ok
-        assert _pump_until(link, lambda: link.snapshot().ok)
+        assert pump_until(link, lambda: link.snapshot().ok)
         p1.silent = True
-        assert _pump_until(link, lambda: not link.snapshot().ok, timeout_s=1.0)
+        assert pump_until(link, lambda: not link.snapshot().ok, timeout_s=1.0)
         m = link.snapshot()
         assert set(m.stale) == {"vehicle 1.attitude", "vehicle 1.position"}
         assert m.ages["vehicle 1.position"] > 0.2 and m.ages["vehicle 0.position"] < 0.2
         p1.silent = False
-        assert _pump_until(link, lambda: link.snapshot().ok, timeout_s=1.0)
+        assert pump_until(link, lambda: link.snapshot().ok, timeout_s=1.0)
     finally:
         link.close()
         p0.stop()
@@ -94,7 +84,7 @@ def test_tracker_rejects_non_mocap_odometry_and_is_stale_without_it() -> None:
     link = GroundLink(cfg)
     try:
         assert link.connect(timeout_s=3.0).ok  # its heartbeat/odometry was heard
-        assert _pump_until(link, lambda: link.load.rejected > 5)
+        assert pump_until(link, lambda: link.load.rejected > 5)
         m = link.snapshot()
         assert "load" in m.stale and m.x_l is None and math.isinf(m.ages["load"])
         assert "MOCAP" in link.load.last_problem
@@ -115,7 +105,7 @@ def test_staleness_follows_the_given_clock_not_the_wall() -> None:
                                  telemetry_timeout_s=0.5), clock=clock)
     try:
         link.open()
-        assert _pump_until(link, lambda: link.vehicles[0].telemetry.position is not None)
+        assert pump_until(link, lambda: link.vehicles[0].telemetry.position is not None)
         peer.silent = True
         time.sleep(0.05)
         link.poll()  # drain what was in flight
