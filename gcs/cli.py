@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, TypeVar
 
 from gcs.mission import CONTROLLER_KINDS, MissionError, MissionSpec, load_mission, with_overrides
 from gcs.runner.fly_cli import FLY_EXIT_HELP, configure_bridge, configure_fly, run_bridge, run_fly
+from gcs.runner.fly_cli import fail as _fail
+from gcs.runner.fly_cli import seconds_arg as _positive_float
 
 if TYPE_CHECKING:
     from gcs.mission.preflight import PreflightReport
@@ -48,21 +50,6 @@ class Command:
     help: str
     configure: Callable[[argparse.ArgumentParser], None]
     run: Callable[[argparse.Namespace], int]
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if not 0.0 < value < 1e6:
-        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
-    return value
-
-
-def _fail(message: str, code: int) -> int:
-    print(f"cooplift: {' '.join(str(message).split())}", file=sys.stderr)
-    return code
 
 
 def _load(args: argparse.Namespace) -> MissionSpec:

@@ -8,6 +8,8 @@ at the end, ``metrics.json`` (the keys of ``sim`` plus ``abort_reason``,
 
 With no connection strings the mission's embedded bridge is started in this
 process (a thread), in lockstep by default: its simulated time is the run's clock.
+``FlyOptions.link_faults`` puts fault proxies on its links (``gcs.runner.fly_faults``;
+their counters go to ``metrics.json`` under ``link_faults``).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from gcs.mission import MissionSpec
 from .abort import AbortSettings
 from .cycle import ControlCycle
 from .events import EventLog
+from .fly_faults import FaultedLockstepPacer, FaultRig, LinkPair
 from .fly_monitors import FlyMonitor, FlyMonitorSettings
 from .fly_setup import (
     FlyViews,
@@ -67,6 +70,8 @@ class FlyOptions:
     plan_overrides: dict[str, Any] = field(default_factory=dict)
     sysids: list[int | None] | None = None
     mission_path: Path | None = None  # given: the embedded bridge runs as a child process
+    # (per vehicle (uplink, downlink) or None, the tracker's or None): embedded bridge only
+    link_faults: tuple[list[LinkPair | None], LinkPair | None] | None = None
 
 
 @dataclass
@@ -166,15 +171,32 @@ class BridgeProcess:
                                f"{tail[0] if tail else 'no message'}")
 
 
-def _start_bridge(spec: MissionSpec, fv: FlyViews, options: FlyOptions, lockstep: bool) -> Any:
+def _start_bridge(spec: MissionSpec, fv: FlyViews, options: FlyOptions, lockstep: bool,
+                  rig: FaultRig | None = None) -> Any:
     if options.mission_path is not None:
         return BridgeProcess(options.mission_path, lockstep, options.ports,
                              options.out_dir / "bridge.log")
     from sim_bridge.bridge import LOCKSTEP, REALTIME, Bridge
 
-    bridge = Bridge(*bridge_setup(spec, fv, options.ports),
+    setup = bridge_setup(spec, fv, options.ports)
+    bridge = Bridge(*(rig.setup(setup) if rig is not None else setup),
                     clock_mode=LOCKSTEP if lockstep else REALTIME)
     return bridge.start()
+
+
+def _fault_rig(options: FlyOptions, embedded: bool, lockstep: bool) -> FaultRig | None:
+    """ValueError (one line) for faults fly cannot inject."""
+    if options.link_faults is None:
+        return None
+    vehicles, tracker = options.link_faults
+    if all(v is None for v in vehicles) and tracker is None:
+        return None
+    if not embedded:
+        raise ValueError("faults: only on the embedded bridge's links (with --connect, put "
+                         "python -m sim_bridge.faults in front of the vehicle)")
+    if options.mission_path is not None:
+        raise ValueError("faults: not with --bridge-process (the bridge runs in a thread)")
+    return FaultRig(list(vehicles), tracker, options.ports, lockstep)
 
 
 def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
@@ -188,9 +210,14 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
     embedded = options.connect is None
     lockstep = embedded and not options.realtime
     rate = spec.simulation.control_rate_hz
-    pacer = LockstepPacer(1.0 / rate, wall=wall) if lockstep else WallPacer(rate)
+    rig = _fault_rig(options, embedded, lockstep)
+    if rig is not None and lockstep:
+        pacer: Any = FaultedLockstepPacer(1.0 / rate, rig, wall=wall)
+    else:
+        pacer = LockstepPacer(1.0 / rate, wall=wall) if lockstep else WallPacer(rate)
     if embedded:
         urls, tracker = embedded_urls(spec, options.ports)
+        urls = rig.urls(urls, options.ports) if rig is not None else urls
         sysids = [spec.bridge.sysid_start + i for i in range(spec.n)]
     else:
         urls, tracker, sysids = list(options.connect), options.tracker, options.sysids
@@ -210,8 +237,10 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
     try:
         try:
             link.open()
+            if rig is not None and not lockstep:
+                rig.start_wall(wall)
             if embedded:
-                bridge = _start_bridge(spec, fv, options, lockstep)
+                bridge = _start_bridge(spec, fv, options, lockstep, rig)
                 runner.bridge = bridge  # for per-cycle hooks (fault injection in tests)
                 events.emit(0.0, "bridge", mode="lockstep" if lockstep else "realtime",
                             process=options.mission_path is not None,
@@ -229,6 +258,8 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
                 bridge.stop()
             except RuntimeError as exc:
                 events.emit(runner.now(), "bridge_error", error=str(exc))
+        if rig is not None:
+            rig.close()
         recorder.close()
     wall_s = wall.now() - w0
     metrics = compute_metrics(recorder, controller=spec.controller.kind, mission=spec.name,
@@ -239,6 +270,9 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
                    takeoff_s=result.takeoff_s,
                    pacing={"cycles": pacer.stats.cycles, "late": pacer.stats.late,
                            "stalls": pacer.stats.stalls, "partial": pacer.stats.partial})
+    if rig is not None:
+        metrics["link_faults"] = rig.counters()
+        events.emit(runner.now(), "link_faults", **metrics["link_faults"])
     write_metrics(out / "metrics.json", metrics)
     events.close()
     if options.plots and recorder.rows:

@@ -1,6 +1,7 @@
 """The ``fly`` and ``bridge`` subcommands (plugged into ``gcs.cli.COMMANDS``).
 
-``cooplift fly MISSION [--connect URL ...] [--tracker URL] [--out DIR]``: exit 0
+``cooplift fly MISSION [--connect URL ...] [--tracker URL] [--out DIR] [--link-loss P]
+[--link-delay-ms D] [--link-jitter-ms J] [--blackout S:E ...]``: exit 0
 completed, 1 aborted (a monitor, a refusal, an infeasible mission, Ctrl-C), 2
 invalid mission or arguments, 3 a link could not be established.
 ``cooplift bridge MISSION [--realtime|--lockstep]``: the mission's simulator and
@@ -17,7 +18,8 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-from gcs.mission import MissionError, load_mission, with_overrides
+from gcs.mission import MissionError, load_mission, views, with_overrides
+from gcs.mission.schema import FaultsSpec, LinkFaultsSpec, MissionSpec
 
 from .fly_setup import Ports
 
@@ -29,29 +31,53 @@ FLY_EXIT_HELP = ("  fly:    0 completed, 1 aborted by a monitor (or refused, inf
 PARENT_POLL_S = 0.5
 
 
-def _fail(message: object, code: int) -> int:
+def fail(message: object, code: int) -> int:
+    """Print one ``cooplift:`` line on stderr; return ``code``."""
     print(f"cooplift: {' '.join(str(message).split())}", file=sys.stderr)
     return code
 
 
-def _seconds(text: str) -> float:
+_fail = fail
+
+
+def _parsed(text: str, convert: type, expected: str, ok) -> float:
     try:
-        value = float(text)
+        value = convert(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if not 0.0 < value < 1e6:
-        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+    if not ok(value):
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
     return value
+
+
+def seconds_arg(text: str) -> float:
+    """argparse type: a positive number of seconds."""
+    return _parsed(text, float, "a positive number of seconds", lambda v: 0.0 < v < 1e6)
+
+
+_seconds = seconds_arg
 
 
 def _port(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a UDP port, got {text!r}") from None
-    if not 1 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"expected a UDP port in 1..65535, got {text!r}")
-    return value
+    return _parsed(text, int, "a UDP port in 1..65535", lambda v: 1 <= v <= 65535)
+
+
+def _probability(text: str) -> float:
+    return _parsed(text, float, "a probability in [0, 1]", lambda v: 0.0 <= v <= 1.0)
+
+
+def _milliseconds(text: str) -> float:
+    return _parsed(text, float, "a number of milliseconds >= 0", lambda v: 0.0 <= v < 1e6)
+
+
+def _window(text: str) -> tuple[float, float]:
+    start, sep, end = text.partition(":")
+    expected = "START:END seconds with 0 <= START < END"
+    bounds = _parsed(start, float, expected, lambda v: 0.0 <= v < 1e6), _parsed(
+        end, float, expected, lambda v: 0.0 <= v < 1e6)
+    if not sep or not bounds[0] < bounds[1]:
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
+    return bounds
 
 
 def _add_ports(p: argparse.ArgumentParser) -> None:
@@ -92,7 +118,40 @@ def configure_fly(p: argparse.ArgumentParser) -> None:
                    help="how long to wait for every vehicle's heartbeat (default 10)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    g = p.add_argument_group("link faults on every vehicle link of the embedded bridge "
+                             "(override the mission's faults; docs/reliability.md)")
+    g.add_argument("--link-loss", type=_probability, metavar="P",
+                   help="probability a datagram is lost, each direction")
+    g.add_argument("--link-delay-ms", type=_milliseconds, metavar="D",
+                   help="one-way delay, each direction")
+    g.add_argument("--link-jitter-ms", type=_milliseconds, metavar="J",
+                   help="delay spread, uniform in [-J, +J]")
+    g.add_argument("--blackout", type=_window, action="append", metavar="S:E",
+                   help="nothing passes from S to E seconds of the run's clock (repeatable)")
     _add_ports(p)
+
+
+def with_fault_flags(spec: MissionSpec, args: argparse.Namespace) -> MissionSpec:
+    """The mission with the --link-* / --blackout flags set on every vehicle link."""
+    flags = {k: v for k, v in (("loss", args.link_loss),
+                               ("delay_s", _ms(args.link_delay_ms)),
+                               ("jitter_s", _ms(args.link_jitter_ms)),
+                               ("blackouts", args.blackout)) if v is not None}
+    if not flags:
+        return spec
+    f = spec.faults
+    entries = f.per_vehicle if f.per_vehicle is not None else [f.vehicles]
+    entries = [LinkFaultsSpec.model_validate(
+        {**(e.model_dump(exclude_unset=True) if e is not None else {}), **flags})
+        for e in entries]
+    faults = FaultsSpec(vehicles=None if f.per_vehicle is not None else entries[0],
+                        per_vehicle=entries if f.per_vehicle is not None else None,
+                        load_tracker=f.load_tracker)
+    return spec.model_copy(update={"faults": faults})
+
+
+def _ms(value: float | None) -> float | None:
+    return None if value is None else value / 1000.0
 
 
 def run_fly(args: argparse.Namespace) -> int:
@@ -104,6 +163,8 @@ def run_fly(args: argparse.Namespace) -> int:
         spec = load_mission(args.mission)
         if args.duration is not None:
             spec = with_overrides(spec, duration_s=args.duration)
+        spec = with_fault_flags(spec, args)
+        link_faults = views.link_faults(spec)
         fv = fly_views(spec)
     except (MissionError, ValueError, OSError) as exc:
         return _fail(exc, EXIT_INVALID)
@@ -123,6 +184,7 @@ def run_fly(args: argparse.Namespace) -> int:
                          realtime=args.realtime, ports=_ports(args), plots=not args.no_plots,
                          progress=bar.update,
                          mission_path=args.mission if args.bridge_process else None,
+                         link_faults=link_faults,
                          plan_overrides={"connect_timeout_s": args.connect_timeout})
     try:
         outcome = fly(spec, fv, options)

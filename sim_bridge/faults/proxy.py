@@ -14,6 +14,12 @@ vehicle) and downlink datagrams (vehicle -> ground) each pass through their own
 
 It never raises on traffic: bad, empty or huge datagrams are only bytes to it,
 and socket errors are counted (``send_errors``) rather than raised.
+
+For a lockstep simulator, whose time synchronisation is not part of the emulated
+link, the caller may pass ``observer(direction, data)`` (sees every arrival before
+any fault) and ``exempt(direction, data)`` (True: the datagram bypasses the faults
+and goes out in the same pump, glued behind that pump's due datagrams of its
+direction, so the receiver reads them together and in order).
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ import select
 import socket
 import threading
 import time
+from collections.abc import Callable, Iterable
 from typing import Protocol
 
 from .channel import FaultChannel
@@ -57,7 +64,9 @@ class LinkFaultProxy:
     from any thread.
     """
 
-    def __init__(self, config: ProxyConfig, clock: Clock | None = None) -> None:
+    def __init__(self, config: ProxyConfig, clock: Clock | None = None, *,
+                 observer: Callable[[str, bytes], None] | None = None,
+                 exempt: Callable[[str, bytes], bool] | None = None) -> None:
         if not isinstance(config, ProxyConfig):
             raise ValueError(f"config: must be a ProxyConfig, got {config!r}")
         if clock is not None and not callable(getattr(clock, "now", None)):
@@ -69,6 +78,9 @@ class LinkFaultProxy:
             DOWNLINK: FaultChannel(config.downlink, config.max_queue, salt=1),
         }
         self.stray = 0  # datagrams on the vehicle socket from someone else
+        self.observer, self.exempt = observer, exempt
+        self.exempted = 0  # datagrams passed untouched by ``exempt``
+        self._exempt_queue: dict[str, list[bytes]] = {UPLINK: [], DOWNLINK: []}
         self.discarded_at_stop = 0
         self._ground_peer: Address | None = None
         self._lock = threading.RLock()
@@ -119,9 +131,10 @@ class LinkFaultProxy:
             times = [t for c in self.channels.values() if (t := c.next_due()) is not None]
         return min(times) if times else None
 
-    def pump(self, now: float | None = None) -> int:
+    def pump(self, now: float | None = None, send: Iterable[str] = DIRECTIONS) -> int:
         """Read what has arrived, stamp it ``now`` (default ``clock.now()``), send
-        what is due by ``now``. Never blocks. Returns the number of copies sent."""
+        what is due by ``now`` in the directions ``send``. Never blocks. Returns the
+        number of copies sent."""
         with self._lock:
             if self._closed:
                 return 0
@@ -134,8 +147,22 @@ class LinkFaultProxy:
                 raise ValueError(f"now: must be a finite time in seconds, got {raw!r}")
             self._read(self._ground_sock, now, from_ground_socket=True)
             self._read(self._vehicle_sock, now, from_ground_socket=False)
-            sent = self._send_due(UPLINK, now, self._vehicle_sock, self.config.forward)
-            return sent + self._send_due(DOWNLINK, now, self._ground_sock, self.ground_peer)
+            send = tuple(send)
+            sent = 0
+            if UPLINK in send:
+                sent += self._send_due(UPLINK, now, self._vehicle_sock, self.config.forward)
+            if DOWNLINK in send:
+                sent += self._send_due(DOWNLINK, now, self._ground_sock, self.ground_peer)
+            return sent
+
+    def _submit(self, direction: str, data: bytes, now: float) -> None:
+        if self.observer is not None:
+            self.observer(direction, data)
+        if self.exempt is not None and self.exempt(direction, data):
+            self.exempted += 1
+            self._exempt_queue[direction].append(data)
+        else:
+            self.channels[direction].submit(data, now)
 
     def _read(self, sock: socket.socket, now: float, from_ground_socket: bool) -> None:
         vehicle = self.config.forward
@@ -148,10 +175,10 @@ class LinkFaultProxy:
                 # e.g. ICMP port unreachable from an earlier send: not an arrival.
                 continue
             if source == vehicle:
-                self.channels[DOWNLINK].submit(data, now)
+                self._submit(DOWNLINK, data, now)
             elif from_ground_socket:
                 self._ground_peer = source
-                self.channels[UPLINK].submit(data, now)
+                self._submit(UPLINK, data, now)
             else:
                 self.stray += 1
 
@@ -159,9 +186,16 @@ class LinkFaultProxy:
                   destination: Address | None) -> int:
         channel = self.channels[direction]
         sent = 0
+        exempt, self._exempt_queue[direction] = self._exempt_queue[direction], []
+        glued: list[bytes] = []
         for delivery in channel.pop_due(now):
             if destination is None:
                 channel.counters.no_peer += 1
+                continue
+            if exempt:  # goes out with the exempt datagrams, in one piece
+                glued.append(delivery.payload)
+                channel.mark_sent(delivery)
+                sent += 1
                 continue
             try:
                 sock.sendto(delivery.payload, destination)
@@ -171,6 +205,11 @@ class LinkFaultProxy:
                 continue
             channel.mark_sent(delivery)
             sent += 1
+        if exempt and destination is not None:
+            try:
+                sock.sendto(b"".join(glued + exempt), destination)
+            except OSError:
+                channel.counters.send_errors += 1
         return sent
 
     # -- wall-clock mode -------------------------------------------------------------
