@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import time
 
+from mavlink_fuzz import codec
 from pymavlink.dialects.v20 import common as mav2
 
 from sim_bridge.autopilot.mavlink_io import LinkCodec
@@ -16,19 +17,9 @@ KEY = bytes(range(32))
 WRONG = bytes(range(50, 82))
 
 
-class _Null:
-    def write(self, _b: bytes) -> None:
-        return None
-
-
 def _mav(key: bytes | None = None, link_id: int = 2, ts: int = 0):
-    mav = mav2.MAVLink(_Null(), srcSystem=255, srcComponent=190)
-    if key is not None:
-        mav.signing.secret_key = key
-        mav.signing.sign_outgoing = True
-        mav.signing.link_id = link_id
-        mav.signing.timestamp = ts
-    return mav
+    """The ground station's codec (sysid 255, compid 190), signing with ``key`` if given."""
+    return codec(255, 190, key=key, timestamp=ts, link_id=link_id)
 
 
 def _setpoint() -> mav2.MAVLink_set_attitude_target_message:

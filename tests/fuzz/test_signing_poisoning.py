@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import time
 
+from mavlink_fuzz import codec
 from pymavlink.dialects.v20 import common as mav2
 
 from gcs.link.mav import allow_px4_unsigned, new_codec, setup_signing, signing_timestamp
@@ -26,18 +27,8 @@ WRONG = bytes(range(100, 132))
 HOUR_TICKS = 3600 * 100_000
 
 
-class _Null:
-    def write(self, _b: bytes) -> None:
-        return None
-
-
 def _signer(key: bytes, link_id: int, timestamp: int, sysid: int = 255, compid: int = 190):
-    mav = mav2.MAVLink(_Null(), srcSystem=sysid, srcComponent=compid)
-    mav.signing.secret_key = key
-    mav.signing.sign_outgoing = True
-    mav.signing.link_id = link_id
-    mav.signing.timestamp = timestamp
-    return mav
+    return codec(sysid, compid, key=key, timestamp=timestamp, link_id=link_id)
 
 
 def _frames(now: int, sysid: int = 255, compid: int = 190) -> tuple[bytes, bytes, bytes]:
