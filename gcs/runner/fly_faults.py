@@ -10,6 +10,8 @@ the bridge.
   that passes the proxy untouched (glued behind that pump's setpoints), and the step
   markers are read from the bridge's datagrams as they reach the proxy, before any
   fault; setpoints and telemetry meet the faults. Delays are rounded up to steps.
+  Discovery (wall-clock heartbeats while simulated time stands still) passes
+  untouched, so that the flight's datagram k meets the same fate in every run.
 """
 
 from __future__ import annotations
@@ -63,6 +65,7 @@ class FaultRig:
                  ports: Ports, lockstep: bool) -> None:
         host = ports.host
         self.lockstep = lockstep
+        self.discovering = lockstep  # until the lockstep pacer's first flight cycle
         self.markers: dict[int, int] = {}
         self.vehicle_proxies: list[LinkFaultProxy | None] = []
         clean = (LinkFaults(), LinkFaults())
@@ -75,13 +78,16 @@ class FaultRig:
                 ProxyConfig(listen=(host, 0), forward=(host, ports.vehicle_base + i),
                             uplink=up, downlink=down),
                 observer=self._observer(i) if lockstep else None,
-                exempt=is_step_command if lockstep else None))
+                exempt=self._exempt if lockstep else None))
         self.tracker_proxy = None
         if tracker is not None:
             self.tracker_proxy = LinkFaultProxy(ProxyConfig(
                 listen=(host, 0), forward=(host, ports.mocap), ground=(host, ports.gcs_base),
                 uplink=tracker[0], downlink=tracker[1]))
         self.proxies = [p for p in [*self.vehicle_proxies, self.tracker_proxy] if p is not None]
+
+    def _exempt(self, direction: str, data: bytes) -> bool:
+        return self.discovering or is_step_command(direction, data)
 
     def _observer(self, i: int):
         def observe(direction: str, data: bytes) -> None:
@@ -111,11 +117,12 @@ class FaultRig:
             p.clock = clock  # blackout windows in the run's seconds
             p.start()
 
-    def pump(self, now: float, send: tuple[str, ...]) -> None:
+    def pump(self, now: float, send: tuple[str, ...], ahead_s: float = 0.0) -> None:
+        """Arrivals stamped ``now``; what is due by ``now + ahead_s`` goes out."""
         for p in self.proxies:
-            p.pump(now, send=())  # arrivals stamped now, then released at now + EPS
+            p.pump(now, send=())
         for p in self.proxies:
-            p.pump(now + EPS_S, send=send)
+            p.pump(now + ahead_s + EPS_S, send=send)
 
     def counters(self) -> dict:
         """For metrics.json (``link_faults``): per proxy and direction, and totals."""
@@ -147,16 +154,21 @@ class FaultedLockstepPacer(LockstepPacer):
         self._markers = rig.markers
         self._bg_stop = threading.Event()
         self._bg: threading.Thread | None = None
+        self._priming = False
 
     def prime(self, link: GroundLink) -> None:
+        self._priming = True
         super().prime(link)
+        self._priming = False
         self._bg = threading.Thread(target=self._discovery_pump, daemon=True,
                                     name="fault-proxies-discovery")
         self._bg.start()
 
     def _discovery_pump(self) -> None:
+        # simulated time stands still until the flight's cycles: delays run on the wall
+        w0 = self.wall.now()
         while not self._bg_stop.wait(DISCOVERY_POLL_S):
-            self.rig.pump(self.clock.t, (UPLINK, DOWNLINK))
+            self.rig.pump(self.clock.t, (UPLINK, DOWNLINK), self.wall.now() - w0)
 
     def _stop_discovery(self) -> None:
         if self._bg is not None:
@@ -165,7 +177,9 @@ class FaultedLockstepPacer(LockstepPacer):
             self._bg = None
 
     def end_cycle(self, link: GroundLink, ticked: set[int]) -> None:
-        self._stop_discovery()
+        if not self._priming:
+            self._stop_discovery()
+            self.rig.discovering = False
         for i in range(len(link.vehicles)):
             self.tick(link, i)  # the exempt tick: a lost setpoint must not stop time
         t = self.clock.t
