@@ -78,6 +78,21 @@ def test_flags_delay_and_a_blackout_in_lockstep(tmp_path) -> None:
     assert _phases(out)[-1] == "DONE"
 
 
+@pytest.mark.timeout(300)
+def test_realtime_faults_on_the_wall_clock(tmp_path) -> None:
+    out = tmp_path / "run"
+    r = _fly(PAPER_CIRCLE, out, "--realtime", "--link-loss", "0.1", "--link-delay-ms", "5")
+    assert r.returncode in (0, 1), r.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    for link in m["link_faults"]["vehicles"]:
+        for d in (UPLINK, DOWNLINK):
+            c = link[d]
+            assert 0.04 < c["dropped"] / c["received"] < 0.18
+            assert c["delay_max_s"] == pytest.approx(0.005, abs=1e-6)
+            assert c["no_peer"] == 0  # the bridge sends to its proxy, which knows us
+    assert _phases(out)[-1] == "DONE"
+
+
 @pytest.mark.parametrize(("faults", "flags", "expected"), [
     ("  vehicles: {loss: 1.5}\n", (), "faults.vehicles.loss"),
     ("  vehicles: {los: 0.1}\n", (), "faults.vehicles.los: unknown key"),
