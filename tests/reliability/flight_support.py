@@ -6,9 +6,7 @@ from __future__ import annotations
 
 import json
 import os
-import random
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -16,6 +14,8 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+
+from support.ports import free_port_bases
 
 from gcs.mission import MissionSpec, load_mission
 from gcs.runner.fly_setup import Ports, bridge_setup, fly_views
@@ -27,29 +27,6 @@ ROOT = Path(__file__).resolve().parents[2]
 PAPER_CIRCLE = ROOT / "mission_configs" / "paper-circle.yaml"
 FLY_MARGIN_S = 60.0  # beyond the mission's duration: a fly still running then has hung
 WATCH_S = 0.01  # how often the events log is read for phase changes
-
-
-def free_port_bases(count: int, span: int) -> list[int]:
-    """``count`` bases of ``span`` consecutive free loopback UDP ports, far apart."""
-    rng = random.Random(os.getpid() ^ time.monotonic_ns())
-    out: list[int] = []
-    while len(out) < count:
-        base = rng.randrange(20000, 60000)
-        if any(abs(base - b) <= span for b in out):
-            continue
-        socks = []
-        try:
-            for p in range(base, base + span):
-                s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                socks.append(s)
-                s.bind(("127.0.0.1", p))
-            out.append(base)
-        except OSError:
-            pass
-        finally:
-            for s in socks:
-                s.close()
-    return out
 
 
 class TriggerClock:

@@ -10,8 +10,6 @@ mission's ``connections`` or ``--connect``) or the proxy's ``allow_remote``.
 from __future__ import annotations
 
 import os
-import random
-import socket
 import subprocess
 import sys
 import time
@@ -19,6 +17,7 @@ from pathlib import Path
 
 import pytest
 from bound_sockets import bound_sockets, children
+from support.ports import free_port_bases
 
 from gcs.link import GroundLink, LinkConfig, VehicleEndpoint
 from gcs.mission import load_mission
@@ -31,28 +30,6 @@ MISSION = ROOT / "mission_configs" / "paper-circle.yaml"
 LOOPBACK = {"127.0.0.1", "::1"}
 
 
-def free_ports(count: int, span: int = 1) -> list[int]:
-    """``count`` bases of ``span`` consecutive free UDP ports on loopback."""
-    rng = random.Random(os.getpid() ^ time.monotonic_ns())
-    out: list[int] = []
-    while len(out) < count:
-        base = rng.randrange(20000, 60000)
-        socks = []
-        try:
-            for p in range(base, base + span):
-                s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                socks.append(s)
-                s.bind(("127.0.0.1", p))
-        except OSError:
-            continue
-        finally:
-            for s in socks:
-                s.close()
-        if all(abs(base - b) > span for b in out):
-            out.append(base)
-    return out
-
-
 def _not_loopback(pid: int) -> list:
     return [s for s in bound_sockets(pid) if s.host not in LOOPBACK]
 
@@ -60,7 +37,7 @@ def _not_loopback(pid: int) -> list:
 def test_defaults_bind_loopback_only() -> None:
     spec = load_mission(MISSION)
     fv = fly_views(spec)
-    vb, gb, mp = free_ports(3, span=spec.n)
+    vb, gb, mp = free_port_bases(3, span=spec.n)
     ports = Ports(vehicle_base=vb, gcs_base=gb, mocap=mp)
     bridge = Bridge(*bridge_setup(spec, fv, ports), clock_mode=LOCKSTEP).start()
     urls, tracker = embedded_urls(spec, ports)
@@ -82,7 +59,7 @@ def test_defaults_bind_loopback_only() -> None:
 
 
 def test_all_interfaces_only_when_asked() -> None:
-    (port,) = free_ports(1)
+    (port,) = free_port_bases(1)
     link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://0.0.0.0:{port}"),)))
     try:
         link.open()
@@ -106,7 +83,7 @@ def test_all_interfaces_only_when_asked() -> None:
 
 @pytest.mark.timeout(120)
 def test_cooplift_fly_process_tree_binds_loopback_only(tmp_path: Path) -> None:
-    vb, gb, mp = free_ports(3, span=2)
+    vb, gb, mp = free_port_bases(3, span=2)
     cmd = [sys.executable, "-m", "gcs", "fly", str(MISSION), "--duration", "3", "--quiet",
            "--no-plots", "--out", str(tmp_path / "run"), "--port-base", str(vb),
            "--gcs-port-base", str(gb), "--mocap-port", str(mp)]

@@ -8,6 +8,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from support.ports import udp_ports_free
+
 REPO = Path(__file__).resolve().parents[2]
 MISSIONS = REPO / "mission_configs"
 
@@ -41,23 +43,11 @@ def free_udp_base(count: int, start: int | None = None, stop: int = 60000, step:
                   ) -> int:
     """A port P with P .. P + count - 1 free for UDP on 127.0.0.1 (checked by binding),
     searched from a start that differs between runs (other suites probe ports too)."""
-    import socket
-
     if start is None:
         start = 20000 + (os.getpid() * 7919 + int(time.monotonic() * 1000)) % 30000
     for base in list(range(start, stop - count, step)) + list(range(20000, start, step)):
-        socks = []
-        try:
-            for p in range(base, base + count):
-                s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                socks.append(s)
-                s.bind(("127.0.0.1", p))
-        except OSError:
-            continue
-        finally:
-            for s in socks:
-                s.close()
-        return base
+        if udp_ports_free(base, count):
+            return base
     raise RuntimeError("no free UDP ports")
 
 

@@ -1,0 +1,1 @@
+"""Helpers shared by several test folders (``from support.ports import ...``)."""
