@@ -43,6 +43,14 @@ async def _ready(pilot: object, app: CoopliftApp) -> None:
                      "preflight")
 
 
+async def _simulating(pilot: object, app: CoopliftApp) -> None:
+    """Preflight done, the selected mission's sim started and its first samples shown."""
+    await _ready(pilot, app)
+    await pilot.press("s")
+    await wait_until(pilot, lambda: app.run_screen is not None
+                     and app.run_screen.model.rows > 0, SLOW_S, "first samples")
+
+
 def _inside(widget: object, width: int, height: int) -> bool:
     r = widget.region
     return r.width > 0 and r.height > 0 and r.right <= width and r.bottom <= height
@@ -100,10 +108,7 @@ async def test_live_values_then_abort_from_the_keyboard(missions_dir: Path,
     short_mission(missions_dir, 60.0)
     app = _app(missions_dir, tmp_path)
     async with app.run_test(size=SIZE) as pilot:
-        await _ready(pilot, app)
-        await pilot.press("s")
-        await wait_until(pilot, lambda: app.run_screen is not None
-                         and app.run_screen.model.rows > 0, SLOW_S, "first samples")
+        await _simulating(pilot, app)
         screen = app.run_screen
         t1, text1 = screen.model.elapsed, str(screen.query_one(LoadPanel).content)
         await wait_until(pilot, lambda: screen.model.elapsed > t1 + 0.5, SLOW_S, "more samples")
@@ -126,10 +131,7 @@ async def test_quit_while_flying_asks_then_aborts(missions_dir: Path, tmp_path: 
     short_mission(missions_dir, 150.0)
     app = _app(missions_dir, tmp_path)
     async with app.run_test(size=SIZE) as pilot:
-        await _ready(pilot, app)
-        await pilot.press("s")
-        await wait_until(pilot, lambda: app.run_screen is not None
-                         and app.run_screen.model.rows > 0, SLOW_S, "first samples")
+        await _simulating(pilot, app)
         flight = app.flight
         await pilot.press("q")
         await wait_until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "question")

@@ -29,6 +29,22 @@ def _wait(cond, timeout_s: float = 10.0) -> None:
         time.sleep(0.02)
 
 
+def _wait_terminated(proc: FlightProcess) -> None:
+    """The escalation's SIGTERM ended the child (exit status -15)."""
+    _wait(lambda: proc.poll() is not None)
+    assert proc.poll() == -15
+
+
+def _started_stubborn(tmp_path: Path, clock: ManualClock, policy: AbortPolicy
+                      ) -> tuple[FlightProcess, Path]:
+    marker = tmp_path / "marker.txt"
+    req = RunRequest("sim", Path("unused.yaml"), tmp_path / "out")
+    proc = FlightProcess(req, clock, policy, argv=[sys.executable, "-c", _STUBBORN, str(marker)])
+    proc.start()
+    _wait(lambda: marker.exists())
+    return proc, marker
+
+
 def test_argv_of_sim_and_fly(tmp_path: Path) -> None:
     sim = RunRequest("sim", Path("m.yaml"), tmp_path, duration_s=3.0, plots=False)
     assert sim.argv("py") == ["py", "-m", "gcs", "sim", "m.yaml", "--out", str(tmp_path),
@@ -45,13 +61,9 @@ def test_argv_of_sim_and_fly(tmp_path: Path) -> None:
 
 
 def test_abort_escalates_on_a_hung_flight(tmp_path: Path) -> None:
-    marker = tmp_path / "marker.txt"
     clock = ManualClock()
     policy = AbortPolicy(repeat_after_s=1.0, term_after_s=2.0, kill_after_s=3.0)
-    req = RunRequest("sim", Path("unused.yaml"), tmp_path / "out")
-    proc = FlightProcess(req, clock, policy, argv=[sys.executable, "-c", _STUBBORN, str(marker)])
-    proc.start()
-    _wait(lambda: marker.exists())
+    proc, marker = _started_stubborn(tmp_path, clock, policy)
     assert proc.poll() is None and proc.running
     proc.abort()
     _wait(lambda: marker.read_text().count("INT") == 1)
@@ -65,8 +77,7 @@ def test_abort_escalates_on_a_hung_flight(tmp_path: Path) -> None:
     clock.advance(1.0)
     proc.poll()
     assert proc.signals_sent == ["SIGINT", "SIGINT", "SIGTERM"]
-    _wait(lambda: proc.poll() is not None)
-    assert proc.poll() == -15
+    _wait_terminated(proc)
 
 
 def test_stderr_of_a_failed_child_is_kept(tmp_path: Path) -> None:
@@ -77,16 +88,6 @@ def test_stderr_of_a_failed_child_is_kept(tmp_path: Path) -> None:
     assert proc.poll() == 2  # invalid mission
     tail = proc.stderr_tail()
     assert len(tail) == 1 and "missing.yaml" in tail[0]
-
-
-def _started_stubborn(tmp_path: Path, clock: ManualClock, policy: AbortPolicy
-                      ) -> tuple[FlightProcess, Path]:
-    marker = tmp_path / "marker.txt"
-    req = RunRequest("sim", Path("unused.yaml"), tmp_path / "out")
-    proc = FlightProcess(req, clock, policy, argv=[sys.executable, "-c", _STUBBORN, str(marker)])
-    proc.start()
-    _wait(lambda: marker.exists())
-    return proc, marker
 
 
 def test_a_flight_still_writing_is_left_to_finish_its_abort(tmp_path: Path) -> None:
@@ -121,8 +122,7 @@ def test_pressing_abort_again_forces_the_next_step(tmp_path: Path) -> None:
     clock.advance(2.0)
     proc.abort()
     assert proc.signals_sent == ["SIGINT", "SIGINT", "SIGTERM"]
-    _wait(lambda: proc.poll() is not None)
-    assert proc.poll() == -15
+    _wait_terminated(proc)
 
 
 def test_a_finished_flight_may_write_its_outputs_quietly(tmp_path: Path) -> None:
