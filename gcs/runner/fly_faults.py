@@ -180,38 +180,33 @@ class FaultedLockstepPacer(LockstepPacer):
         if not self._priming:
             self._stop_discovery()
             self.rig.discovering = False
-        for i in range(len(link.vehicles)):
-            self.tick(link, i)  # the exempt tick: a lost setpoint must not stop time
         t = self.clock.t
-        self.rig.pump(t, (UPLINK, DOWNLINK))
-        start = self.wall.now()
-        self.stats.cycles += 1
-        if self.stats.keep_send_times:
-            self.stats.send_wall.append(start)
-        expect = {i for i, v in enumerate(link.vehicles)
-                  if v.sysid is not None and i not in self._silent}
-        end_of_step = t + self.step_s
-        first: float | None = None
-        while True:
-            self.rig.pump(end_of_step, (DOWNLINK,))
-            link.poll()
-            now = self.wall.now()
-            fresh = {i for i, m in self._markers.items() if m > self._last_marker_ms}
-            if fresh and first is None:
-                first = now
-            if fresh and (fresh >= expect or now - first >= self.partial_grace_s):
-                if len(fresh) < len(link.vehicles):
-                    self.stats.partial += 1
-                self._silent = set(range(len(link.vehicles))) - fresh
-                self._last_marker_ms = max(self._markers[i] for i in fresh)
-                self.clock.t = max(t, self._last_marker_ms / 1000.0)
-                break
-            waited = now - start
-            if not fresh and waited >= self.stall_timeout_s:
-                self.stats.stalls += 1
-                self.clock.t += max(self.step_s, waited)
-                break
-            socks = [s for p in self.rig.proxies for s in (p._ground_sock, p._vehicle_sock)]
-            select.select(socks, [], [], 0.002)
-        self.rig.pump(self.clock.t, (DOWNLINK,))
+        # every vehicle gets the exempt tick (set()): a lost setpoint must not stop time
+        super().end_cycle(_PumpingLink(link, self.rig, t, t + self.step_s), set())
+        self.rig.pump(self.clock.t, (DOWNLINK,))  # what is due now, before the next compute
         link.poll()
+
+
+class _PumpingLink:
+    """The ground link as ``LockstepPacer.end_cycle`` sees it: its first poll sends the
+    cycle's setpoints and ticks through the proxies, later ones the step's telemetry
+    (stamped at the step's end); waits also wake on the proxies' sockets."""
+
+    def __init__(self, link: GroundLink, rig: FaultRig, t: float, end_of_step: float) -> None:
+        self.link, self.rig = link, rig
+        self.vehicles = link.vehicles
+        self.t, self.end_of_step = t, end_of_step
+        self.sent = False
+        self.socks = [s for p in rig.proxies for s in (p._ground_sock, p._vehicle_sock)]
+
+    def poll(self) -> None:
+        if not self.sent:
+            self.rig.pump(self.t, (UPLINK, DOWNLINK))
+            self.sent = True
+        else:
+            self.rig.pump(self.end_of_step, (DOWNLINK,))
+        self.link.poll()
+
+    def wait_readable(self, timeout_s: float) -> bool:
+        r, _, _ = select.select(self.socks, [], [], max(timeout_s, 0.0))
+        return bool(r)
