@@ -35,14 +35,18 @@ def _wait_terminated(proc: FlightProcess) -> None:
     assert proc.poll() == -15
 
 
-def _started_stubborn(tmp_path: Path, clock: ManualClock, policy: AbortPolicy
-                      ) -> tuple[FlightProcess, Path]:
+def _started_stubborn(tmp_path: Path, **policy: float
+                      ) -> tuple[FlightProcess, Path, ManualClock]:
+    """A started child that ignores SIGINT (it notes each in its marker file), under a
+    manual clock and ``AbortPolicy(**policy)``."""
+    clock = ManualClock()
     marker = tmp_path / "marker.txt"
     req = RunRequest("sim", Path("unused.yaml"), tmp_path / "out")
-    proc = FlightProcess(req, clock, policy, argv=[sys.executable, "-c", _STUBBORN, str(marker)])
+    proc = FlightProcess(req, clock, AbortPolicy(**policy),
+                         argv=[sys.executable, "-c", _STUBBORN, str(marker)])
     proc.start()
     _wait(lambda: marker.exists())
-    return proc, marker
+    return proc, marker, clock
 
 
 def test_argv_of_sim_and_fly(tmp_path: Path) -> None:
@@ -61,9 +65,8 @@ def test_argv_of_sim_and_fly(tmp_path: Path) -> None:
 
 
 def test_abort_escalates_on_a_hung_flight(tmp_path: Path) -> None:
-    clock = ManualClock()
-    policy = AbortPolicy(repeat_after_s=1.0, term_after_s=2.0, kill_after_s=3.0)
-    proc, marker = _started_stubborn(tmp_path, clock, policy)
+    proc, marker, clock = _started_stubborn(tmp_path, repeat_after_s=1.0, term_after_s=2.0,
+                                            kill_after_s=3.0)
     assert proc.poll() is None and proc.running
     proc.abort()
     _wait(lambda: marker.read_text().count("INT") == 1)
@@ -91,9 +94,8 @@ def test_stderr_of_a_failed_child_is_kept(tmp_path: Path) -> None:
 
 
 def test_a_flight_still_writing_is_left_to_finish_its_abort(tmp_path: Path) -> None:
-    clock = ManualClock()
-    policy = AbortPolicy(repeat_after_s=1.0, term_after_s=2.0, kill_after_s=3.0, give_up_s=10.0)
-    proc, marker = _started_stubborn(tmp_path, clock, policy)
+    proc, _marker, clock = _started_stubborn(tmp_path, repeat_after_s=1.0, term_after_s=2.0,
+                                             kill_after_s=3.0, give_up_s=10.0)
     proc.abort()
     for _ in range(8):  # 8 s of output: alive and landing, no escalation
         clock.advance(1.0)
@@ -108,10 +110,8 @@ def test_a_flight_still_writing_is_left_to_finish_its_abort(tmp_path: Path) -> N
 
 
 def test_pressing_abort_again_forces_the_next_step(tmp_path: Path) -> None:
-    clock = ManualClock()
-    policy = AbortPolicy(repeat_after_s=5.0, term_after_s=10.0, kill_after_s=15.0,
-                         force_interval_s=2.0)
-    proc, marker = _started_stubborn(tmp_path, clock, policy)
+    proc, _marker, clock = _started_stubborn(tmp_path, repeat_after_s=5.0, term_after_s=10.0,
+                                             kill_after_s=15.0, force_interval_s=2.0)
     proc.abort()
     clock.advance(1.0)
     proc.abort()  # a double press: ignored
@@ -126,10 +126,8 @@ def test_pressing_abort_again_forces_the_next_step(tmp_path: Path) -> None:
 
 
 def test_a_finished_flight_may_write_its_outputs_quietly(tmp_path: Path) -> None:
-    clock = ManualClock()
-    policy = AbortPolicy(repeat_after_s=1.0, term_after_s=2.0, kill_after_s=3.0,
-                         finishing_quiet_s=5.0)
-    proc, _marker = _started_stubborn(tmp_path, clock, policy)
+    proc, _marker, clock = _started_stubborn(tmp_path, repeat_after_s=1.0, term_after_s=2.0,
+                                             kill_after_s=3.0, finishing_quiet_s=5.0)
     proc.abort()
     proc.note_finishing()  # its events said DONE: metrics and plots are being written
     clock.advance(4.0)
