@@ -4,6 +4,9 @@ On a fresh clone Numba has no cache yet, and the first test to touch the plant o
 the controller would spend tens of seconds compiling inside its own timing (a
 lockstep or real-time test would then see a stalled peer). A short in-process
 run of each kind of mission compiles and caches every kernel up front.
+
+Being here (``tests/`` has no ``__init__.py``) it also puts ``tests/`` on sys.path in
+pytest's default import mode: the shared helpers import as ``support.<module>``.
 """
 
 from __future__ import annotations
