@@ -228,16 +228,19 @@ def safety_limits(spec: MissionSpec) -> SafetyLimits:
 LinkFaultPair = tuple[LinkFaults, LinkFaults]  # (uplink, downlink)
 
 
-def _fault_pair(entry: LinkFaultsSpec | None, seed: int, where: str) -> LinkFaultPair | None:
+def _fault_pair(entry: LinkFaultsSpec | None, seed: int, where: str,
+                shift: int = 0) -> LinkFaultPair | None:
+    """``shift`` is added to the seeds the entry gives (one entry for every link)."""
     if entry is None:
         return None
     values = entry.model_dump(exclude={"uplink", "downlink"})
-    if values["seed"] is None:
-        values["seed"] = seed
+    values["seed"] = seed if values["seed"] is None else values["seed"] + shift
     for name in ("uplink", "downlink"):  # an override holds only what it sets
         own = getattr(entry, name)
         if own is not None:
             values[name] = own.model_dump(exclude_unset=True, exclude_none=True)
+            if "seed" in values[name]:
+                values[name]["seed"] += shift
     pair = faults_per_direction(values, where)
     return None if all(f.is_clean for f in pair) else pair
 
@@ -245,9 +248,13 @@ def _fault_pair(entry: LinkFaultsSpec | None, seed: int, where: str) -> LinkFaul
 def link_faults(spec: MissionSpec) -> tuple[list[LinkFaultPair | None], LinkFaultPair | None]:
     """The ``faults`` section as ``sim_bridge.faults`` settings: per vehicle link and for
     the load tracker ``(uplink, downlink)``, None for a clean link. Link k (vehicles
-    0..n-1, then the tracker) defaults to seed ``simulation.seed + k``."""
+    0..n-1, then the tracker) defaults to seed ``simulation.seed + k``; a seed given
+    in ``vehicles`` (every link) is vehicle 0's, vehicle i gets it + i, so that no two
+    links lose the same datagrams."""
     f, base = spec.faults, spec.simulation.seed
-    entries = f.per_vehicle if f.per_vehicle is not None else [f.vehicles] * spec.n
-    where = "faults.per_vehicle" if f.per_vehicle is not None else "faults.vehicles"
-    vehicles = [_fault_pair(e, base + i, where) for i, e in enumerate(entries)]
+    shared = f.per_vehicle is None
+    entries = [f.vehicles] * spec.n if shared else f.per_vehicle
+    where = "faults.vehicles" if shared else "faults.per_vehicle"
+    vehicles = [_fault_pair(e, base + i, where, i if shared else 0)
+                for i, e in enumerate(entries)]
     return vehicles, _fault_pair(f.load_tracker, base + spec.n, "faults.load_tracker")
