@@ -1,30 +1,6 @@
-"""Clocks: the one place wall time is read (logic takes a clock object)."""
+"""Clocks for the runners: the link's clock objects, the one place wall time is read
+(logic takes a clock object and never calls ``time`` itself)."""
 
-from __future__ import annotations
+from gcs.link.clock import Clock, ManualClock, WallClock
 
-import time
-from typing import Protocol
-
-
-class Clock(Protocol):
-    def now(self) -> float: ...
-
-
-class WallClock:
-    """Monotonic wall time in seconds (for wall_seconds and real-time pacing)."""
-
-    def now(self) -> float:
-        return time.perf_counter()
-
-
-class ManualClock:
-    """A clock that moves only when told (tests, lockstep)."""
-
-    def __init__(self, start: float = 0.0) -> None:
-        self._t = start
-
-    def now(self) -> float:
-        return self._t
-
-    def advance(self, dt: float) -> None:
-        self._t += dt
+__all__ = ["Clock", "ManualClock", "WallClock"]
