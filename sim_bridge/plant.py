@@ -31,7 +31,6 @@ from .physics.kernel import (
     evaluate,
     rk4_step,
 )
-from .physics.rotations import quat_to_matrix
 
 MODE_OFF, MODE_RATES, MODE_DIRECT = 0, 1, 2
 
@@ -310,13 +309,6 @@ class Plant:
             return blocks[:, 3:6].copy()
         L = self.physics.cable_lengths[:, None]
         return out[3:6][None, :] - L * blocks[:, 3:6]
-
-    def specific_forces(self) -> np.ndarray:
-        """What each vehicle's accelerometer reads (n, 3), body FRD: R^T (a - g e3)."""
-        g = np.array([0.0, 0.0, self.physics.gravity])
-        acc = self.accelerations()
-        return np.array([quat_to_matrix(qt).T @ (a - g) for qt, a in zip(self.attitudes(), acc,
-                                                                         strict=True)])
 
     def _pack(self, i: int) -> np.ndarray:
         quad = self.physics.quads[i]
