@@ -42,6 +42,7 @@ from .fly_setup import (
     link_config,
     telemetry_rates,
 )
+from .kernels import prepare, warm_controller, warm_plant
 from .latency import LatencyCompensator
 from .lifecycle import EXIT_LINK, FlightRunner, FlyPlan, FlyResult, Phase
 from .metrics import compute_metrics, write_metrics
@@ -134,10 +135,11 @@ class _Interrupts:
 
 
 class BridgeProcess:
-    """``cooplift bridge MISSION`` as a child process; ``stop`` sends it SIGINT."""
+    """``cooplift bridge MISSION`` as a child process; ``stop`` sends it SIGINT. Its
+    endpoints line comes after it compiled its kernels (a cold cache: tens of seconds)."""
 
     def __init__(self, mission: Path, lockstep: bool, ports: Ports, log_path: Path,
-                 ready_timeout_s: float = 30.0) -> None:
+                 ready_timeout_s: float = 180.0) -> None:
         argv = [sys.executable, "-m", "gcs", "bridge", str(mission),
                 "--lockstep" if lockstep else "--realtime", "--exit-with-parent",
                 "--port-base", str(ports.vehicle_base), "--gcs-port-base", str(ports.gcs_base),
@@ -199,10 +201,25 @@ def _fault_rig(options: FlyOptions, embedded: bool, lockstep: bool) -> FaultRig 
     return FaultRig(list(vehicles), tracker, options.ports, lockstep)
 
 
+def prepare_fly_kernels(spec: MissionSpec, fv: FlyViews, embedded_thread: bool) -> Any:
+    """Compile or load the ground station's kernels (and the embedded bridge's, when it
+    runs in this process) before any link opens: a ground station busy compiling does
+    not look at its links while the vehicles' clocks run."""
+    make = cycle_factory(fv, Recorder(spec.n, None))
+    warmers = [lambda: warm_controller(lambda: make(fv.trajectory, False), fv.trajectory,
+                                       fv.flat_model, spec.n, spec.load is not None,
+                                       1.0 / spec.simulation.control_rate_hz)]
+    if embedded_thread:
+        warmers.append(lambda: warm_plant(fv.physics, fv.rate_loops, fv.initial_state))
+    return prepare(f"of {spec.name}", warmers)
+
+
 def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
     """Fly the mission; never raises for a link or vehicle problem (see the exit code)."""
     out = options.out_dir
     out.mkdir(parents=True, exist_ok=True)
+    prepared = prepare_fly_kernels(spec, fv, embedded_thread=options.connect is None
+                                   and options.mission_path is None)
     wall = WallClock()
     w0 = wall.now()
     events = EventLog(out / "events.jsonl")
@@ -267,7 +284,7 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
     metrics.update(completed=result.completed, abort_reason=result.abort_reason,
                    setpoints_sent=result.setpoints_sent, telemetry_gaps=result.telemetry_gaps,
                    exit_code=result.exit_code, phase=result.phase.value,
-                   takeoff_s=result.takeoff_s,
+                   takeoff_s=result.takeoff_s, kernels_compiled=prepared.functions,
                    pacing={"cycles": pacer.stats.cycles, "late": pacer.stats.late,
                            "stalls": pacer.stats.stalls, "partial": pacer.stats.partial})
     if rig is not None:

@@ -219,6 +219,7 @@ def run_bridge(args: argparse.Namespace) -> int:
     from sim_bridge.bridge import LOCKSTEP, REALTIME, Bridge
 
     from .fly_setup import bridge_setup, fly_views
+    from .kernels import prepare, warm_plant
 
     try:
         spec = load_mission(args.mission)
@@ -226,6 +227,10 @@ def run_bridge(args: argparse.Namespace) -> int:
         setup = bridge_setup(spec, fv, _ports(args))
     except (MissionError, ValueError, OSError) as exc:
         return _fail(exc, EXIT_INVALID)
+    # compile before the ports are bound and the clock runs (the endpoints line, which
+    # a parent process waits for, comes only once the bridge can step at full speed)
+    prepare(f"of {spec.name}'s simulator",
+            [lambda: warm_plant(fv.physics, fv.rate_loops, fv.initial_state)])
     bridge = Bridge(*setup, clock_mode=LOCKSTEP if args.mode == "lockstep" else REALTIME)
     try:
         bridge.start()

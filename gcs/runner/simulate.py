@@ -6,6 +6,7 @@ into the output directory. The views are built by the command line.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +21,7 @@ from sim_bridge.plant import Plant
 
 from .clock import Clock, WallClock
 from .cycle import ControlCycle
+from .kernels import prepare, warm_controller, warm_plant
 from .latency import LatencyCompensator, ResponseModel
 from .metrics import compute_metrics, write_metrics
 from .monitor import SafetyLimits, SafetyMonitor
@@ -89,11 +91,29 @@ def _progress_bar(duration_s: float, clock: Clock) -> tuple[Callable[[float], No
     return update, close
 
 
+def prepare_sim_kernels(spec: Any, views: SimViews) -> Any:
+    """Compile or load the run's kernels on throw-away copies of its controller and plant
+    (``gcs.runner.kernels``), so that none compiles inside the timed loop."""
+    has_load = spec.load is not None
+
+    def make_cycle() -> ControlCycle:
+        comp = LatencyCompensator(views.response) if views.response is not None else None
+        return ControlCycle(copy.deepcopy(views.controller), views.trajectory,
+                            views.thrust_models, None, None, comp, views.flat_model)
+
+    return prepare(f"of {spec.name}", [
+        lambda: warm_controller(make_cycle, views.trajectory, views.flat_model, spec.n,
+                                has_load, 1.0 / spec.simulation.control_rate_hz),
+        lambda: warm_plant(views.physics, views.rate_loops, views.initial_state,
+                           spec.controller.kind == IDEAL_THRUST_KIND)])
+
+
 def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = True,
              show_progress: bool = False, clock: Clock | None = None) -> SimOutcome:
     """Run the mission's closed loop; ``spec`` is the validated ``MissionSpec``."""
     clock = clock or WallClock()
     kind = spec.controller.kind
+    prepared = prepare_sim_kernels(spec, views)
     plant = Plant(views.physics, list(views.rate_loops), views.initial_state)
     csv_path = out_dir / "timeseries.csv" if out_dir is not None else None
     recorder = Recorder(plant.n, csv_path)
@@ -113,6 +133,7 @@ def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = 
         recorder.close()
     metrics = compute_metrics(recorder, controller=kind, mission=spec.name,
                               sim_seconds=result.sim_seconds, wall_seconds=result.wall_seconds)
+    metrics["kernels_compiled"] = prepared.functions
     metrics["completed"] = result.completed
     metrics["abort_reason"] = result.abort_reason
     if out_dir is not None:

@@ -1,0 +1,142 @@
+"""Compile (first run) or load (cached) every Numba kernel a run uses, before it starts.
+
+Numba compiles a kernel at its first call and caches it beside its source
+(``cache=True``). On a fresh clone the paper circle's ground station and plant are
+about a hundred compilations, tens of seconds on two cores; paid inside a flight,
+that is a ground station that stops looking at its links while the vehicles' clocks
+run (the first ``make demo`` aborted on "heartbeat lost"). So every command warms
+its kernels up front, before any link opens or any clock starts, by running its own
+code for two cycles on the mission's nominal start: the same functions with the
+same argument types as the run, so that nothing compiles afterwards
+(``tests/runner/test_kernels.py`` holds every command to that).
+
+The controller's side (``warm_controller``) imports nothing of ``sim_bridge``:
+flying real vehicles warms only what the ground station runs.
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any, TextIO
+
+import numpy as np
+from numba.core import event
+
+from .cycle import ControlCycle, Measurement, NominalReference
+
+WARM_CYCLES = 2  # the second cycle takes the paths that need a previous command
+
+
+@dataclass
+class CompileCount:
+    """Numba compilations seen inside ``counting_compiles`` (cache loads are not)."""
+
+    functions: int = 0
+    seconds: float = 0.0
+
+
+class _CompileListener(event.Listener):
+    def __init__(self, count: CompileCount, on_first: Callable[[], None] | None) -> None:
+        self.count = count
+        self.on_first = on_first
+        self._depth = 0
+        self._start = 0.0
+
+    def on_start(self, ev: event.Event) -> None:
+        if self.count.functions == 0 and self._depth == 0 and self.on_first is not None:
+            self.on_first()
+        if self._depth == 0:
+            self._start = time.perf_counter()
+        self._depth += 1
+        self.count.functions += 1
+
+    def on_end(self, ev: event.Event) -> None:
+        self._depth -= 1
+        if self._depth == 0:
+            self.count.seconds += time.perf_counter() - self._start
+
+
+@contextmanager
+def counting_compiles(on_first: Callable[[], None] | None = None) -> Iterator[CompileCount]:
+    """Count the Numba compilations (not cache loads) of the block; ``on_first`` runs
+    when the first one starts."""
+    count = CompileCount()
+    listener = _CompileListener(count, on_first)
+    event.register("numba:compile", listener)
+    try:
+        yield count
+    finally:
+        event.unregister("numba:compile", listener)
+
+
+def nominal_measurement(t: float, trajectory: Any, flat_model: Any, n: int,
+                        has_load: bool) -> Measurement:
+    """The mission's nominal state at ``t``: load (or vehicles) on the reference, vehicles
+    at their nominal positions (eq. 1 on the flat map), level, at rest in rotation."""
+    jet = np.asarray(trajectory.jet(t), dtype=float)
+    x_ld, v_ld = jet[0].copy(), jet[1].copy()
+    if has_load:
+        x_Q = NominalReference(flat_model).quad_positions(jet)
+    else:
+        x_Q = np.tile(x_ld, (n, 1))
+    quat = np.tile(np.array([1.0, 0.0, 0.0, 0.0]), (n, 1))
+    return Measurement(t=t, x_quads=np.ascontiguousarray(x_Q), v_quads=np.tile(v_ld, (n, 1)),
+                       quat=quat, omega=np.zeros((n, 3)),
+                       x_l=x_ld if has_load else None, v_l=v_ld if has_load else None)
+
+
+def warm_controller(make_cycle: Callable[[], ControlCycle], trajectory: Any, flat_model: Any,
+                    n: int, has_load: bool, period_s: float) -> None:
+    """Run a fresh control cycle (controller, latency prediction, logging maths) on the
+    nominal state; ``make_cycle`` must not share state with the run's."""
+    cycle = make_cycle()
+    for k in range(WARM_CYCLES):
+        cycle.step(nominal_measurement(k * period_s, trajectory, flat_model, n, has_load))
+
+
+def warm_plant(physics: Any, rate_loops: Sequence[Any], initial_state: Any,
+               ideal_thrust: bool = False) -> None:
+    """Step a throw-away plant through every entry the simulator and the bridge call."""
+    from sim_bridge.physics import NonFiniteStateError, SlackCableError
+    from sim_bridge.plant import Plant
+
+    plant = Plant(physics, list(rate_loops), copy.deepcopy(initial_state))
+    n = plant.n
+    try:
+        if ideal_thrust:
+            for i in range(n):
+                plant.set_thrust_vector(i, np.array([0.0, 0.0, -1.0]))
+        else:
+            for i in range(n):  # the bridge's per-vehicle path, then sim's batched one
+                plant.set_rate_setpoint(i, np.zeros(3), 0.5)
+            plant.set_rate_setpoints(np.zeros((n, 3)), np.full(n, 0.5))
+        for _ in range(WARM_CYCLES):
+            plant.advance(1)
+            plant.snapshot()
+        plant.accelerations()
+    except (SlackCableError, NonFiniteStateError):
+        pass  # a throw-away state: what mattered was compiling on the way
+
+
+def prepare(label: str, warmers: Sequence[Callable[[], None]],
+            stream: TextIO | None = None) -> CompileCount:
+    """Run the warmers; say so on ``stream`` (stderr) only if something compiles."""
+    out = stream if stream is not None else sys.stderr
+    start = time.perf_counter()
+
+    def announce() -> None:
+        print(f"cooplift: compiling the kernels {label} (first run only; cached "
+              f"afterwards) ...", file=out, flush=True)
+
+    with counting_compiles(on_first=announce) as count:
+        for warm in warmers:
+            warm()
+    if count.functions:
+        print(f"cooplift: kernels ready in {time.perf_counter() - start:.1f} s "
+              f"({count.functions} compiled)", file=out, flush=True)
+    return count
