@@ -72,23 +72,28 @@ class FlyMonitor:
         self._gap_since.clear()
 
     # -- link ---------------------------------------------------------------------
-    def check_link(self, now: float, m: Measurements, link: GroundLink) -> str | None:
+    def check_link(self, now: float, m: Measurements, link: GroundLink,
+                   looking_since: float | None = None) -> str | None:
         """Every vehicle (and the tracker) that stopped talking, in one line (None: fine).
-        In lockstep a dead link stops the bridge for everyone: all are then named."""
+        In lockstep a dead link stops the bridge for everyone: all are then named.
+        ``looking_since``: when the ground station looked again after stalling itself
+        (``pacing.OwnStallWatch``); no source is silent for longer than it has looked."""
         lost = []
+        cap = math.inf if looking_since is None else max(now - looking_since, 0.0)
         for v in link.vehicles:
-            age = v.heartbeat_age(now)
+            age = min(v.heartbeat_age(now), cap)
             if age > self.s.heartbeat_timeout_s:
                 lost.append(f"{v.name}: heartbeat lost (last one {_age(age)} ago, limit "
                             f"{self.s.heartbeat_timeout_s:g} s)")
                 continue
             for part in ("attitude", "position"):
-                a = m.ages.get(f"{v.name}.{part}", math.inf)
+                a = min(m.ages.get(f"{v.name}.{part}", math.inf), cap)
                 if a > self.s.telemetry_timeout_s:
                     lost.append(f"{v.name}: telemetry lost ({part} {_age(a)} old, limit "
                                 f"{self.s.telemetry_timeout_s:g} s)")
                     break
         a = m.ages.get("load")
+        a = None if a is None else min(a, cap)
         if a is not None and a > self.s.telemetry_timeout_s:
             lost.append(f"load tracker: data lost ({_age(a)} old, limit "
                         f"{self.s.telemetry_timeout_s:g} s)")

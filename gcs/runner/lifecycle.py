@@ -85,6 +85,7 @@ class FlightRunner(PhaseLogic):
         self._rates: list[tuple[int, list[PendingCommand]]] | None = None
         self.setpoints_sent = 0
         self.cycles = 0
+        self._own_stalls_seen = 0
         self.bridge: object = None  # the embedded bridge, when there is one (hooks)
 
     # -- bookkeeping ------------------------------------------------------------------
@@ -165,7 +166,8 @@ class FlightRunner(PhaseLogic):
         if self.phase in MONITORED or self.phase is Phase.PREFLIGHT:
             reason = self._watch(m, now)
             if reason is not None and self.phase is Phase.PREFLIGHT:
-                self._finish(EXIT_ABORTED, f"{reason} before any command")  # nothing to undo
+                self._finish(EXIT_ABORTED, f"{reason} before any command"  # nothing to undo
+                             f"{self._own_stall_note()}")
                 return
             if reason is not None:
                 self._start_abort(reason)
@@ -175,6 +177,7 @@ class FlightRunner(PhaseLogic):
         self.cycles += 1
         if self.result is None:
             self.pacer.end_cycle(link, ticked)
+            self._note_own_stalls()
         if self.on_cycle is not None:
             self.on_cycle(self)
 
@@ -185,7 +188,7 @@ class FlightRunner(PhaseLogic):
             return f"wall-time guard: the run took more than {self.plan.max_wall_s:g} s"
         if self.phase is Phase.PREFLIGHT:
             return None  # missing data fails preflight below, without an abort
-        reason = self.monitor.check_link(now, m, self.link)
+        reason = self.monitor.check_link(now, m, self.link, self.pacer.own.resumed_at)
         if reason is None and self._offboard_since is not None:
             reason = self.monitor.check_offboard(self.link, self._offboard_since)
         return reason
@@ -254,9 +257,29 @@ class FlightRunner(PhaseLogic):
         return True, None
 
     # -- abort ----------------------------------------------------------------------
+    def _note_own_stalls(self) -> None:
+        stalls = self.pacer.stats.own_stalls
+        for t, wall_s in stalls[self._own_stalls_seen:]:
+            self.events.emit(self.now(), "ground_station_stall", resumed_t=round(t, 4),
+                             wall_s=round(wall_s, 3))
+        self._own_stalls_seen = len(stalls)
+
+    def _own_stall_note(self) -> str:
+        """Why an abort may be the ground station's own doing: a stall of its own within
+        a heartbeat timeout before it (empty when there was none)."""
+        stalls = self.pacer.stats.own_stalls
+        if not stalls:
+            return ""
+        t, wall_s = stalls[-1]
+        if self.clock.now() - t > self.monitor.s.heartbeat_timeout_s:
+            return ""
+        return (f" (the ground station itself did not look at its links for {wall_s:.2f} s "
+                f"of wall time, until t = {t:.2f} s: its own stall, not the vehicles')")
+
     def _start_abort(self, reason: str) -> None:
         if self.phase in (Phase.ABORT, Phase.DONE):
             return
+        reason += self._own_stall_note()
         self._abort_reason = reason
         self._offboard_since = None
         self._enter(Phase.ABORT, reason, action=self.plan.abort.action)

@@ -31,6 +31,9 @@ from gcs.link.vehicle import VehicleLink
 LOCKSTEP_COMMAND = 31011  # MAV_CMD_USER_2, the bridge's lockstep command
 LOCKSTEP_STEP = 2
 STEP_MARKER_PROGRESS = 100
+# a cycle whose own work took this long (wall s) was the ground station stalling
+# (its work is about a millisecond): 25 control periods, a tenth of a heartbeat period
+OWN_STALL_S = 0.25
 
 Tap = Callable[[int, MAVLinkMessage, float], bool]
 
@@ -47,6 +50,8 @@ def tap_vehicle_frames(link: GroundLink, tap: Tap) -> None:
 
 class Pacer(Protocol):
     clock: Clock
+    stats: PacingStats
+    own: OwnStallWatch
 
     def attach(self, link: GroundLink) -> None: ...
 
@@ -68,6 +73,43 @@ class PacingStats:
     partial: int = 0
     send_wall: list[float] = field(default_factory=list)
     keep_send_times: bool = False
+    # the ground station's own stalls: (run clock when it looked again, wall s it did not)
+    own_stalls: list[tuple[float, float]] = field(default_factory=list)
+
+
+class OwnStallWatch:
+    """Tells "a vehicle went silent" from "the ground station did not look".
+
+    Frames are stamped when the link reads them, so a ground station that stopped
+    (swapped out, suspended, a slow disk) and then drains a backlog has not lost its
+    vehicles; in lockstep its clock even jumps when the bridge ran on without it. The
+    watch measures the wall time between the end of one cycle and the start of the
+    next (the ground station's own work) and, past ``threshold_s``, records a stall;
+    ``resumed_at`` (run clock) is when it looked again: no source can be judged silent
+    for longer than the ground station has been looking since.
+    """
+
+    def __init__(self, threshold_s: float, wall: Clock, clock: Clock,
+                 stats: PacingStats) -> None:
+        self.threshold_s = threshold_s
+        self.wall = wall
+        self.clock = clock
+        self.stats = stats
+        self.resumed_at: float | None = None
+        self._left = None  # wall time the previous cycle ended
+        self._stalled = 0.0
+
+    def cycle_starts(self) -> float:
+        now = self.wall.now()
+        self._stalled = 0.0 if self._left is None else now - self._left
+        return now
+
+    def cycle_ends(self) -> None:
+        if self._stalled > self.threshold_s:
+            self.resumed_at = self.clock.now()
+            self.stats.own_stalls.append((self.resumed_at, self._stalled))
+            self._stalled = 0.0
+        self._left = self.wall.now()
 
 
 class SimClock:
@@ -91,7 +133,8 @@ class LockstepPacer:
     """
 
     def __init__(self, step_s: float, stall_timeout_s: float = 1.0,
-                 partial_grace_s: float = 0.2, wall: Clock | None = None) -> None:
+                 partial_grace_s: float = 0.2, wall: Clock | None = None,
+                 own_stall_s: float = OWN_STALL_S) -> None:
         if not step_s > 0 or not stall_timeout_s > 0 or not partial_grace_s > 0:
             raise ValueError("lockstep: step_s, stall_timeout_s and partial_grace_s must be > 0")
         self.step_s = step_s
@@ -100,6 +143,7 @@ class LockstepPacer:
         self.clock = SimClock()
         self.wall = wall if wall is not None else WallClock()
         self.stats = PacingStats()
+        self.own = OwnStallWatch(own_stall_s, self.wall, self.clock, self.stats)
         self._markers: dict[int, int] = {}  # vehicle -> newest marker (ms)
         self._last_marker_ms = -1
         self._silent: set[int] = set()
@@ -128,10 +172,16 @@ class LockstepPacer:
                                                     LOCKSTEP_STEP, 0, 0, 0, 0, 0, 0))
 
     def end_cycle(self, link: GroundLink, ticked: set[int]) -> None:
+        start = self.own.cycle_starts()
+        try:
+            self._step(link, ticked, start)
+        finally:
+            self.own.cycle_ends()
+
+    def _step(self, link: GroundLink, ticked: set[int], start: float) -> None:
         for i in range(len(link.vehicles)):
             if i not in ticked:
                 self.tick(link, i)
-        start = self.wall.now()
         self.stats.cycles += 1
         if self.stats.keep_send_times:
             self.stats.send_wall.append(start)
@@ -164,12 +214,14 @@ class LockstepPacer:
 class WallPacer:
     """Cycles at ``rate_hz`` on the wall clock, pumping the link while it waits."""
 
-    def __init__(self, rate_hz: float, clock: Clock | None = None) -> None:
+    def __init__(self, rate_hz: float, clock: Clock | None = None,
+                 own_stall_s: float = OWN_STALL_S) -> None:
         if not rate_hz > 0:
             raise ValueError("rate_hz: must be > 0")
         self.period = 1.0 / rate_hz
         self.clock = clock if clock is not None else WallClock()
         self.stats = PacingStats()
+        self.own = OwnStallWatch(own_stall_s, self.clock, self.clock, self.stats)
         self._due: float | None = None
 
     def attach(self, link: GroundLink) -> None:
@@ -179,7 +231,13 @@ class WallPacer:
         return None
 
     def end_cycle(self, link: GroundLink, ticked: set[int]) -> None:
-        now = self.clock.now()
+        now = self.own.cycle_starts()
+        try:
+            self._wait(link, now)
+        finally:
+            self.own.cycle_ends()
+
+    def _wait(self, link: GroundLink, now: float) -> None:
         self.stats.cycles += 1
         if self.stats.keep_send_times:
             self.stats.send_wall.append(now)
