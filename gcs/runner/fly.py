@@ -42,7 +42,7 @@ from .fly_setup import (
     link_config,
     telemetry_rates,
 )
-from .kernels import prepare, warm_controller, warm_plant
+from .kernels import prepare, warm_controller
 from .latency import LatencyCompensator
 from .lifecycle import EXIT_LINK, FlightRunner, FlyPlan, FlyResult, Phase
 from .metrics import compute_metrics, write_metrics
@@ -209,9 +209,8 @@ def prepare_fly_kernels(spec: MissionSpec, fv: FlyViews, embedded_thread: bool) 
     warmers = [lambda: warm_controller(lambda: make(fv.trajectory, False), fv.trajectory,
                                        fv.flat_model, spec.n, spec.load is not None,
                                        1.0 / spec.simulation.control_rate_hz)]
-    if embedded_thread:
-        warmers.append(lambda: warm_plant(fv.physics, fv.rate_loops, fv.initial_state))
-    return prepare(f"of {spec.name}", warmers)
+    plant = (fv.physics, fv.rate_loops, fv.initial_state) if embedded_thread else None
+    return prepare(f"of {spec.name}", warmers, plant_beside=plant)
 
 
 def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
@@ -285,6 +284,7 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
                    setpoints_sent=result.setpoints_sent, telemetry_gaps=result.telemetry_gaps,
                    exit_code=result.exit_code, phase=result.phase.value,
                    takeoff_s=result.takeoff_s, kernels_compiled=prepared.functions,
+                   kernels_prepare_s=round(prepared.wall_s, 3),
                    pacing={"cycles": pacer.stats.cycles, "late": pacer.stats.late,
                            "stalls": pacer.stats.stalls, "partial": pacer.stats.partial})
     if rig is not None:

@@ -17,11 +17,14 @@ flying real vehicles warms only what the ground station runs.
 from __future__ import annotations
 
 import copy
+import multiprocessing
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
@@ -37,7 +40,8 @@ class CompileCount:
     """Numba compilations seen inside ``counting_compiles`` (cache loads are not)."""
 
     functions: int = 0
-    seconds: float = 0.0
+    seconds: float = 0.0  # compiling
+    wall_s: float = 0.0  # the whole preparation (compiling and loading), set by ``prepare``
 
 
 class _CompileListener(event.Listener):
@@ -123,9 +127,35 @@ def warm_plant(physics: Any, rate_loops: Sequence[Any], initial_state: Any,
         pass  # a throw-away state: what mattered was compiling on the way
 
 
+def plant_cache_is_cold() -> bool:
+    """Whether the plant's main kernel has no cache index yet (a fresh clone). Reads
+    Numba's cache layout; where that is not as expected, answers False (no child)."""
+    from sim_bridge import plant
+
+    try:
+        return not Path(plant._advance._cache._cache_file._index_path).exists()
+    except AttributeError:
+        return False
+
+
+def plant_compiles(physics: Any, rate_loops: Sequence[Any], initial_state: Any,
+                   ideal_thrust: bool = False) -> int:
+    """``warm_plant``, returning how many kernels it compiled (run in a child process)."""
+    with counting_compiles() as count:
+        warm_plant(physics, rate_loops, initial_state, ideal_thrust)
+    return count.functions
+
+
 def prepare(label: str, warmers: Sequence[Callable[[], None]],
-            stream: TextIO | None = None) -> CompileCount:
-    """Run the warmers; say so on ``stream`` (stderr) only if something compiles."""
+            stream: TextIO | None = None,
+            plant_beside: tuple[Any, ...] | None = None) -> CompileCount:
+    """Run the warmers; say so on ``stream`` (stderr) only if something compiles.
+
+    ``plant_beside``: ``warm_plant``'s arguments. On a cold cache the plant's kernels
+    then compile in a child process while the warmers run here (Numba compiles under
+    one lock per process: two processes use both cores), and load here afterwards;
+    on a warm cache they just load here (a child would cost more than it saves).
+    """
     out = stream if stream is not None else sys.stderr
     start = time.perf_counter()
 
@@ -133,10 +163,26 @@ def prepare(label: str, warmers: Sequence[Callable[[], None]],
         print(f"cooplift: compiling the kernels {label} (first run only; cached "
               f"afterwards) ...", file=out, flush=True)
 
-    with counting_compiles(on_first=announce) as count:
-        for warm in warmers:
-            warm()
-    if count.functions:
-        print(f"cooplift: kernels ready in {time.perf_counter() - start:.1f} s "
+    warmers = list(warmers)
+    beside = plant_beside is not None and plant_cache_is_cold()
+    if plant_beside is not None and not beside:
+        warmers.append(lambda: warm_plant(*plant_beside))
+    child_compiled = 0
+    with counting_compiles(on_first=None if beside else announce) as count:
+        if beside:
+            announce()
+            with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+                job = pool.submit(plant_compiles, *plant_beside)
+                for warm in warmers:
+                    warm()
+                child_compiled = job.result()
+            warm_plant(*plant_beside)  # loads what the child cached
+        else:
+            for warm in warmers:
+                warm()
+    count.functions += child_compiled
+    count.wall_s = time.perf_counter() - start
+    if count.functions or beside:
+        print(f"cooplift: kernels ready in {count.wall_s:.1f} s "
               f"({count.functions} compiled)", file=out, flush=True)
     return count

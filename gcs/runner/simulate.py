@@ -21,7 +21,7 @@ from sim_bridge.plant import Plant
 
 from .clock import Clock, WallClock
 from .cycle import ControlCycle
-from .kernels import prepare, warm_controller, warm_plant
+from .kernels import prepare, warm_controller
 from .latency import LatencyCompensator, ResponseModel
 from .metrics import compute_metrics, write_metrics
 from .monitor import SafetyLimits, SafetyMonitor
@@ -103,9 +103,9 @@ def prepare_sim_kernels(spec: Any, views: SimViews) -> Any:
 
     return prepare(f"of {spec.name}", [
         lambda: warm_controller(make_cycle, views.trajectory, views.flat_model, spec.n,
-                                has_load, 1.0 / spec.simulation.control_rate_hz),
-        lambda: warm_plant(views.physics, views.rate_loops, views.initial_state,
-                           spec.controller.kind == IDEAL_THRUST_KIND)])
+                                has_load, 1.0 / spec.simulation.control_rate_hz)],
+        plant_beside=(views.physics, tuple(views.rate_loops), views.initial_state,
+                      spec.controller.kind == IDEAL_THRUST_KIND))
 
 
 def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = True,
@@ -134,6 +134,7 @@ def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = 
     metrics = compute_metrics(recorder, controller=kind, mission=spec.name,
                               sim_seconds=result.sim_seconds, wall_seconds=result.wall_seconds)
     metrics["kernels_compiled"] = prepared.functions
+    metrics["kernels_prepare_s"] = round(prepared.wall_s, 3)
     metrics["completed"] = result.completed
     metrics["abort_reason"] = result.abort_reason
     if out_dir is not None:
