@@ -18,7 +18,7 @@ from sim_bridge.runtime.replay import (
     statustexts,
 )
 
-TLOG = Path("/work/shared/reference/px4-sitl-1.16-offboard.tlog")
+TLOG = Path(__file__).resolve().parents[3] / "shared/reference/px4-sitl-1.16-offboard.tlog"
 HB_TOLERANCE_S = 1.3  # heartbeats are 1 Hz on both sides, with different phases
 LANDING_TOLERANCE_S = 5.0  # touchdown and land detection depend on the flown descent
 LANDING_TEXTS = {"Landing detected\t", "Disarmed by landing\t"}

@@ -1,7 +1,7 @@
 """A scripted PX4-like autopilot on a real UDP socket, for the link tests.
 
 It is a fixture of the peer, not a mock of the link: it behaves as
-/work/shared/reference/px4-sitl-1.16-behaviour.md records PX4 v1.16 SITL on its
+../shared/reference/px4-sitl-1.16-behaviour.md records PX4 v1.16 SITL on its
 offboard link (binds its port, sends to the GCS port at once, locks onto the first
 peer heard, ACKs only to it, ignores target_system 0, ACKs DO_SET_MODE twice,
 refuses arming in OFFBOARD without a fresh setpoint with a chunked STATUSTEXT).

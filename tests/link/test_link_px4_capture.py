@@ -14,7 +14,7 @@ from pymavlink import mavutil
 from gcs.link import GroundLink, LinkConfig, ManualClock, VehicleEndpoint
 from gcs.link.telemetry import decode_local_position, decode_odometry
 
-CAPTURE = Path("/work/shared/reference/px4-sitl-1.16-offboard.tlog")
+CAPTURE = Path(__file__).resolve().parents[3] / "shared/reference/px4-sitl-1.16-offboard.tlog"
 TYPES = {"HEARTBEAT", "STATUSTEXT", "COMMAND_ACK", "ATTITUDE_QUATERNION", "LOCAL_POSITION_NED",
          "ODOMETRY", "AUTOPILOT_VERSION", "EXTENDED_SYS_STATE"}
 

@@ -1,4 +1,4 @@
-# Holybro X500-class quad-X, sized as in /work/shared/reference/paper-notes.md
+# Holybro X500-class quad-X, sized as in ../shared/reference/paper-notes.md
 # (m_Q = 1.5 kg, 4 x 8 N). Values the paper does not give are chosen here.
 description: X500-class quad-X, 1.5 kg, 4 x 8 N rotors
 mass: 1.5                     # kg
