@@ -215,8 +215,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or a bad flag (2)
         return int(exc.code or 0)
+    from gcs.runner.kernels import announcing
+
     try:
-        return args._run(args)
+        with announcing():
+            return args._run(args)
     except KeyboardInterrupt:
         return _fail("interrupted", EXIT_FAILED)
 

@@ -17,15 +17,15 @@ flying real vehicles warms only what the ground station runs.
 from __future__ import annotations
 
 import copy
-import multiprocessing
+import pickle
+import subprocess
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
 import numpy as np
 from numba.core import event
@@ -146,43 +146,92 @@ def plant_compiles(physics: Any, rate_loops: Sequence[Any], initial_state: Any,
     return count.functions
 
 
+class _PlantChild:
+    """``plant_compiles`` in a fresh interpreter (``python -c``, arguments pickled on its
+    stdin): unlike multiprocessing's spawn, it does not re-import the caller's
+    ``__main__``, so a user's script without a main guard works too."""
+
+    CODE = ("import pickle, sys; from gcs.runner.kernels import plant_compiles; "
+            "print(plant_compiles(*pickle.load(sys.stdin.buffer)))")
+
+    def __init__(self, args: tuple[Any, ...]) -> None:
+        self.proc = subprocess.Popen([sys.executable, "-c", self.CODE], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(pickle.dumps(args))
+        self.proc.stdin.close()
+
+    def result(self) -> int:
+        """Kernels the child compiled (0 if it failed: they then compile here)."""
+        assert self.proc.stdout is not None
+        out = self.proc.stdout.read()
+        self.proc.wait()
+        try:
+            return int(out.decode().strip().splitlines()[-1]) if self.proc.returncode == 0 else 0
+        except (ValueError, IndexError):
+            return 0
+
+
+class _Announcer:
+    """Says once per process that kernels are compiling, at the first compilation of a
+    command (the preflight's flat maps compile before ``prepare`` runs), and once that
+    they are ready."""
+
+    def __init__(self) -> None:
+        self.since: float | None = None
+        self.done = False
+
+    def __call__(self) -> None:
+        if self.since is None:
+            self.since = time.perf_counter()
+            print("cooplift: compiling the Numba kernels (first run only; cached "
+                  "afterwards) ...", file=sys.stderr, flush=True)
+
+    def ready(self, label: str, compiled: int) -> None:
+        if self.since is not None and not self.done:
+            self.done = True
+            print(f"cooplift: kernels {label} ready, {time.perf_counter() - self.since:.1f} s "
+                  f"after compiling started ({compiled} compiled by the preparation)",
+                  file=sys.stderr, flush=True)
+
+
+ANNOUNCE = _Announcer()
+
+
+@contextmanager
+def announcing() -> Iterator[None]:
+    """Around a whole command (``gcs.cli.main``): its first compilation is announced."""
+    with counting_compiles(on_first=ANNOUNCE):
+        yield
+
+
 def prepare(label: str, warmers: Sequence[Callable[[], None]],
-            stream: TextIO | None = None,
             plant_beside: tuple[Any, ...] | None = None) -> CompileCount:
-    """Run the warmers; say so on ``stream`` (stderr) only if something compiles.
+    """Run the warmers, announcing a compilation (``ANNOUNCE``) if one happens.
 
     ``plant_beside``: ``warm_plant``'s arguments. On a cold cache the plant's kernels
     then compile in a child process while the warmers run here (Numba compiles under
     one lock per process: two processes use both cores), and load here afterwards;
     on a warm cache they just load here (a child would cost more than it saves).
     """
-    out = stream if stream is not None else sys.stderr
     start = time.perf_counter()
-
-    def announce() -> None:
-        print(f"cooplift: compiling the kernels {label} (first run only; cached "
-              f"afterwards) ...", file=out, flush=True)
-
     warmers = list(warmers)
     beside = plant_beside is not None and plant_cache_is_cold()
     if plant_beside is not None and not beside:
         warmers.append(lambda: warm_plant(*plant_beside))
     child_compiled = 0
-    with counting_compiles(on_first=None if beside else announce) as count:
+    with counting_compiles(on_first=ANNOUNCE) as count:
         if beside:
-            announce()
-            with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-                job = pool.submit(plant_compiles, *plant_beside)
-                for warm in warmers:
-                    warm()
-                child_compiled = job.result()
+            ANNOUNCE()
+            child = _PlantChild(plant_beside)
+            for warm in warmers:
+                warm()
+            child_compiled = child.result()
             warm_plant(*plant_beside)  # loads what the child cached
         else:
             for warm in warmers:
                 warm()
     count.functions += child_compiled
     count.wall_s = time.perf_counter() - start
-    if count.functions or beside:
-        print(f"cooplift: kernels ready in {count.wall_s:.1f} s "
-              f"({count.functions} compiled)", file=out, flush=True)
+    ANNOUNCE.ready(label, count.functions)
     return count

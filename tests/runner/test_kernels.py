@@ -93,7 +93,8 @@ def test_first_flight_on_an_empty_cache_completes(tmp_path) -> None:
                         "--mocap-port", str(base + 30)],
                        capture_output=True, text=True, timeout=600, env=env, cwd=ROOT)
     assert r.returncode == 0, r.stderr + r.stdout
-    assert "compiling the kernels of paper-circle" in r.stderr  # it said what it was doing
+    assert "compiling the Numba kernels" in r.stderr  # it said what it was doing
+    assert "kernels of paper-circle ready" in r.stderr
     m = json.loads((tmp_path / "run" / "metrics.json").read_text())
     assert m["completed"] and m["kernels_compiled"] > 0
     assert m["pacing"]["stalls"] == 0
