@@ -3,7 +3,8 @@
 1. First run: ``cooplift sim`` and ``cooplift fly`` of the paper circle as fresh
    processes on an empty Numba cache (``NUMBA_CACHE_DIR`` set to a new folder, as a
    fresh clone has): the time to prepare the kernels before the mission starts
-   (target <= 10 s on 2 cores), and whether the flight completed.
+   (target <= 10 s on 2 cores), the whole overhead around the mission (imports,
+   preflight, kernels, outputs), and whether the flight completed.
 2. Warm cache, fresh processes (``--repeat`` each): the loop's real-time factor
    (metrics.json sim_seconds / wall_seconds, the figure in-process benchmarks give)
    next to the whole process's (mission seconds / the process's wall time, imports,
@@ -51,10 +52,11 @@ def cold(duration: float) -> None:
     for command in ("sim", "fly"):
         with tempfile.TemporaryDirectory() as tmp:
             m, wall = run(command, duration, Path(tmp) / "out", Path(tmp) / "cache")
-        print(f"  {command}: kernels prepared in {m['kernels_prepare_s']:.1f} s "
-              f"({m['kernels_compiled']} compiled) before the mission started; whole process "
-              f"{wall:.1f} s; completed {m['completed']}, final load error "
-              f"{m['final_load_error_m']:.4f} m")
+        before = wall - m["wall_seconds"]  # imports, preflight, kernels (and the outputs)
+        print(f"  {command}: {before:.1f} s from the process start to the mission's end "
+              f"minus the mission itself, of which {m['kernels_prepare_s']:.1f} s preparing "
+              f"the kernels ({m['kernels_compiled']} compiled); whole process {wall:.1f} s; "
+              f"completed {m['completed']}, final load error {m['final_load_error_m']:.4f} m")
 
 
 def warm(duration: float, repeat: int) -> None:
