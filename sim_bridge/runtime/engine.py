@@ -12,8 +12,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
-
 from ..autopilot.config import AutopilotConfig
 from ..autopilot.mavlink_io import MAVLinkMessage
 from ..autopilot.px4 import EmulatedPX4
@@ -22,12 +20,9 @@ from ..autopilot.statustext import SEVERITY_CRITICAL
 from ..autopilot.vehicle import VehicleModel, VehicleSample
 from ..mocap.tracker import LoadTracker
 from ..physics import NonFiniteStateError, PhysicsParams, SlackCableError
-from ..physics.kernel import LOAD_WIDTH, OFF_DQ, OFF_F, OFF_OMEGA, OFF_Q, OFF_QUAT, QUAD_WIDTH
-from ..physics.rotations import quat_to_matrix
 from ..plant import Plant
 from .config import BridgeConfig
-
-GROUND_EPS = 0.02  # m: a load-free vehicle this close to z = 0 rests on the ground
+from .sampling import PlantSampler
 
 
 class Engine:
@@ -44,8 +39,7 @@ class Engine:
         self.step_us = int(round(physics.dt * 1e6))
         self.k = 0
         self.fault: str | None = None
-        self._samples: list[VehicleSample] | None = None
-        self._samples_k = -1
+        self.sampler = PlantSampler(self.plant)
         samples = self.samples()
         self.autopilots: list[EmulatedPX4] = []
         self._ctrl_period: list[int] = []
@@ -77,50 +71,7 @@ class Engine:
 
     def samples(self) -> list[VehicleSample]:
         """Every vehicle's state now (computed once per physics step)."""
-        if self._samples_k == self.k and self._samples is not None:
-            return self._samples
-        n = self.physics.n
-        s = self.plant.sim.state_vector
-        blocks = s[LOAD_WIDTH:].reshape(n, QUAD_WIDTH)
-        quat = blocks[:, OFF_QUAT:OFF_QUAT + 4].copy()
-        omega = blocks[:, OFF_OMEGA:OFF_OMEGA + 3].copy()
-        motors = blocks[:, OFF_F:OFF_F + 4].copy()
-        if self.physics.has_load:
-            L = self.physics.cable_lengths[:, None]
-            pos = s[0:3][None, :] - L * blocks[:, OFF_Q:OFF_Q + 3]
-            vel = s[3:6][None, :] - L * blocks[:, OFF_DQ:OFF_DQ + 3]
-        else:
-            pos = blocks[:, OFF_Q:OFF_Q + 3].copy()
-            vel = blocks[:, OFF_DQ:OFF_DQ + 3].copy()
-        free = not self.physics.has_load
-        on_ground = [bool(free and pos[i][2] > -GROUND_EPS) for i in range(n)]
-        q_cable = blocks[:, OFF_Q:OFF_Q + 3].copy() if self.physics.has_load else None
-        self._samples = [VehicleSample(pos[i], vel[i], quat[i], omega[i],
-                                       lambda i=i: self._specific_force(i, vel[i], quat[i],
-                                                                        motors[i], q_cable,
-                                                                        on_ground[i]),
-                                       motors[i], on_ground[i]) for i in range(n)]
-        self._samples_k = self.k
-        return self._samples
-
-    def _specific_force(self, i: int, vel: np.ndarray, quat: np.ndarray, motors: np.ndarray,
-                        q_cable: np.ndarray | None, on_ground: bool) -> np.ndarray:
-        """The accelerometer: the non-gravitational forces per unit mass, body FRD.
-
-        Rotor thrust along -z body, the airframe's drag and the cable's pull
-        ``T_i q_i`` (tension at the start of the last step); the ground's reaction
-        for a vehicle resting on it.
-        """
-        quad = self.physics.quads[i]
-        R = quat_to_matrix(quat)
-        ext = -quad.drag_coeff * (vel - self.physics.wind_velocity)
-        if q_cable is not None:
-            ext = ext + self.plant.tensions[i] * q_cable[i]
-        thrust = float(motors.sum())
-        if on_ground and thrust < quad.mass * self.physics.gravity:
-            # resting: thrust plus the ground's push hold the weight
-            return R.T @ np.array([0.0, 0.0, -self.physics.gravity])
-        return np.array([0.0, 0.0, -thrust / quad.mass]) + R.T @ ext / quad.mass
+        return self.sampler.samples(self.k)
 
     def _sync(self, i: int) -> None:
         """Push vehicle i's actuation and rate-loop parameters to the plant if changed."""
