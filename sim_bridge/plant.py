@@ -242,6 +242,16 @@ class Plant:
         for i in range(n):
             self.set_rate_setpoint(i, rates[i], float(thr[i]))
 
+    def set_motor_thrusts(self, i: int, thrusts: np.ndarray) -> None:
+        """Hold vehicle i's four rotor thrust commands (N, PX4 motor order), each
+        reached through the rotor's lag: an autopilot outside the plant (real PX4 in
+        the loop) runs the rate loop and the mixer."""
+        cmd = np.asarray(thrusts, dtype=float)
+        if cmd.shape != (4,) or not np.all(np.isfinite(cmd)):
+            raise ValueError(f"vehicle {i}: motor thrusts must be 4 finite values")
+        self._modes[i] = MODE_DIRECT
+        self._direct[i] = cmd
+
     def set_motor_failure(self, i: int, rotor: int, thrust_scale: float = 0.0) -> None:
         """Rotor ``rotor`` of vehicle i keeps ``thrust_scale`` of its thrust (0: dead)."""
         self.sim.degrade_rotor(i, rotor, thrust_scale)

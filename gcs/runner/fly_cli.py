@@ -213,6 +213,20 @@ def configure_bridge(p: argparse.ArgumentParser) -> None:
     p.add_argument("--exit-with-parent", action="store_true",
                    help="stop when the process that started this one exits")
     _add_ports(p)
+    px4 = p.add_argument_group("real PX4 SITL firmware in the loop (docs/px4.md)")
+    px4.add_argument("--px4", action="store_true",
+                     help="fly the physics with PX4 SITL instances (airframe none_iris, one per "
+                          "vehicle) instead of the emulated autopilots")
+    px4.add_argument("--px4-build", type=Path, metavar="DIR",
+                     help="PX4's build folder (build/px4_sitl_default; default "
+                          "$COOPLIFT_PX4_BUILD)")
+    px4.add_argument("--px4-attach", action="store_true",
+                     help="do not start PX4: serve instances started by hand")
+    px4.add_argument("--speed", type=seconds_arg, default=1.0, metavar="X",
+                     help="simulated time per wall second (default 1: a ground station on the "
+                          "wall clock flies it)")
+    px4.add_argument("--duration", type=seconds_arg, metavar="S",
+                     help="stop after S simulated seconds (default: at Ctrl-C)")
 
 
 def run_bridge(args: argparse.Namespace) -> int:
@@ -227,6 +241,12 @@ def run_bridge(args: argparse.Namespace) -> int:
         setup = bridge_setup(spec, fv, _ports(args))
     except (MissionError, ValueError, OSError) as exc:
         return _fail(exc, EXIT_INVALID)
+    if args.px4 or args.px4_attach:
+        from .px4_bridge import Px4Options, run_px4_bridge
+
+        return run_px4_bridge(spec, fv, Px4Options(build=args.px4_build, attach=args.px4_attach,
+                                                   speed=args.speed, duration_s=args.duration),
+                              _ports(args))
     # compile before the ports are bound and the clock runs (the endpoints line, which
     # a parent process waits for, comes only once the bridge can step at full speed)
     prepare(f"of {spec.name}'s simulator",

@@ -86,6 +86,7 @@ class FlightRunner(PhaseLogic):
         self.setpoints_sent = 0
         self.cycles = 0
         self._own_stalls_seen = 0
+        self.standing_z: list[float] = []  # vehicles that take off from the ground
         self.bridge: object = None  # the embedded bridge, when there is one (hooks)
 
     # -- bookkeeping ------------------------------------------------------------------
@@ -229,6 +230,8 @@ class FlightRunner(PhaseLogic):
         self.t_engage = now
         self.tau = 0.0
         self._fly = self.make_cycle(self.trajectory, True)
+        if self._fly.monitor is not None:
+            self._fly.monitor.admit_ground(self.standing_z)
         self.events.emit(self.now(), "engaged", tau=0.0)
         self._stream(m, self._fly, 0.0, ticked, check=True)
 

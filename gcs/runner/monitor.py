@@ -30,6 +30,9 @@ class SafetyLimits:
     geofence_max: tuple[float, float, float] | None = None
 
 
+GROUND_FENCE_MARGIN_M = 0.5  # below a standing vehicle: estimator noise, a bounce
+
+
 class SafetyMonitor:
     def __init__(self, limits: SafetyLimits) -> None:
         self.limits = limits
@@ -37,6 +40,19 @@ class SafetyMonitor:
         fenced = limits.geofence_min is not None and limits.geofence_max is not None
         self._fence_lo = tuple(limits.geofence_min) if fenced else None
         self._fence_hi = tuple(limits.geofence_max) if fenced else None
+
+    def admit_ground(self, standing_z: list[float]) -> None:
+        """Move the fence's downward limit to take in vehicles standing on the ground.
+
+        A real EKF puts a vehicle on the ground anywhere within decimetres of its local
+        origin (PX4 SIH: 0.3-0.4 m below it), so a fence whose floor is z = 0 would
+        abort a take-off before it starts; the floor becomes the lowest standing
+        position plus ``GROUND_FENCE_MARGIN_M`` where that is lower than the mission's.
+        """
+        if self._fence_hi is None or not standing_z:
+            return
+        lo_x, lo_y, floor = self._fence_hi
+        self._fence_hi = (lo_x, lo_y, max(floor, max(standing_z) + GROUND_FENCE_MARGIN_M))
 
     def check(self, m: Measurement, rec: CycleRecord) -> str | None:
         lim = self.limits

@@ -63,6 +63,7 @@ class PhaseLogic:
                              "supported for one vehicle only")
                 return
             self.trajectory = AnchoredTrajectory(self.trajectory, m.x_Q[0], plan.takeoff)
+            self.standing_z = [float(m.x_Q[0][2])]  # the fence takes it in (admit_ground)
             self.takeoff_s = self.trajectory.takeoff_s
             self.events.emit(self.now(), "anchored", standing=m.x_Q[0],
                              takeoff_s=self.takeoff_s)

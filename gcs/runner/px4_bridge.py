@@ -1,0 +1,124 @@
+"""``cooplift bridge MISSION --px4``: real PX4 SITL firmware flying the mission's
+physics (``sim_bridge.px4``), one instance per vehicle, until Ctrl-C.
+
+Each vehicle's PX4 boots disarmed on the ground (PX4 cannot start in the air) with
+the mission's airframe in its parameters; the ground station then flies it from
+PX4's own offboard ports, exactly as it flies real vehicles:
+``cooplift fly MISSION --connect udpin://0.0.0.0:14540 [...14541 ...]``.
+Missions with a load start in the air with taut cables; their ground start
+(slack cables, pick-up) is not modelled yet, so they are refused here.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from gcs.mission import MissionSpec
+
+from .fly_setup import FlyViews, Ports, bridge_setup
+from .kernels import prepare, warm_plant
+
+PX4_OFFBOARD_PORT, PX4_GCS_PORT = 14580, 14540  # PX4 binds 14580 + i, sends to 14540 + i
+CONNECT_TIMEOUT_S = 60.0  # PX4 boots in about 0.3 s; a loaded machine is slower
+STATUS_PERIOD_S = 5.0
+
+
+@dataclass(frozen=True)
+class Px4Options:
+    build: Path | None  # PX4 build folder; None: COOPLIFT_PX4_BUILD
+    attach: bool = False  # instances already started by the user
+    speed: float | None = 1.0
+    workdir: Path | None = None  # instance folders (default: a temporary folder)
+    duration_s: float | None = None  # stop after this much simulated time (None: Ctrl-C)
+
+
+def describe(n: int, port_base: int) -> str:
+    lines = [f"cooplift bridge (PX4 SITL in the loop): {n} vehicles"]
+    for i in range(n):
+        lines.append(f"  sysid {i + 1}: PX4 instance {i}, simulator tcp://127.0.0.1:"
+                     f"{port_base + i}, offboard udp {PX4_OFFBOARD_PORT + i} -> "
+                     f"{PX4_GCS_PORT + i} (connect with udpin://0.0.0.0:{PX4_GCS_PORT + i})")
+    return "\n".join(lines)
+
+
+def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: Ports) -> int:
+    """Start (or attach to) the instances, step them until Ctrl-C; the exit code."""
+    from sim_bridge.physics import ground_state
+    from sim_bridge.px4.loop import HilConfig, Px4InTheLoop
+    from sim_bridge.px4.sitl import Px4Instance, airframe_params, build_folder
+
+    from .fly_cli import EXIT_INVALID, EXIT_LINK, EXIT_OK, fail
+
+    if spec.load is not None:
+        return fail(f"{spec.name}: --px4 flies load-free missions only for now (PX4 boots "
+                    "on the ground; the slack-cable ground start is not modelled)", EXIT_INVALID)
+    try:
+        build = None if options.attach else build_folder(options.build)
+    except ValueError as exc:
+        return fail(exc, EXIT_INVALID)
+    physics = fv.physics
+    start = np.array(fv.initial_state.x_quads, dtype=float)
+    start[:, 2] = 0.0  # PX4 boots on the ground, below its mission start
+    state = ground_state(physics, start, np.array([v.yaw for v in spec.vehicles]))
+    mocap = bridge_setup(spec, fv, ports)[0].mocap
+    # compiled before PX4 starts: a lockstep PX4 waits, a ground station would not
+    prepare(f"of {spec.name}'s simulator", [lambda: warm_plant(physics, fv.rate_loops, state)])
+    cfg = HilConfig(speed=options.speed, seed=spec.simulation.seed)
+    try:
+        loop = Px4InTheLoop(physics, fv.rate_loops, state, cfg, mocap)
+    except OSError as exc:
+        return fail(exc, EXIT_LINK)
+    instances: list[Px4Instance] = []
+    tmp = None
+    try:
+        if build is not None:
+            if options.workdir is None:
+                tmp = tempfile.TemporaryDirectory(prefix="cooplift-px4-")
+            root = options.workdir or Path(tmp.name)
+            for i, quad in enumerate(physics.quads):
+                params = airframe_params(quad, physics.gravity, fv.rate_loops[i].thr_mdl_fac)
+                instances.append(Px4Instance(build, i, params, root / f"px4-{i}"))
+        missing = loop.connect(CONNECT_TIMEOUT_S)
+        if missing:
+            why = "; ".join(f"instance {i}: {instances[i].log_tail()}" for i in missing
+                            if i < len(instances))
+            return fail(f"PX4 instance(s) {missing} did not connect to the simulator within "
+                        f"{CONNECT_TIMEOUT_S:g} s{': ' + why if why else ''}", EXIT_LINK)
+        print(describe(physics.n, cfg.port_base), flush=True)
+        return _run(loop, options, instances)
+    except KeyboardInterrupt:
+        return EXIT_OK
+    finally:
+        for inst in instances:
+            inst.stop()
+        loop.close()
+        if tmp is not None:
+            tmp.cleanup()
+
+
+def _run(loop: object, options: Px4Options, instances: list) -> int:
+    from .fly_cli import EXIT_ABORTED, EXIT_OK
+
+    next_status = time.monotonic() + STATUS_PERIOD_S
+    wall0 = time.monotonic()
+    while options.duration_s is None or loop.now < options.duration_s:
+        loop.step()
+        if loop.fault is not None:
+            print(f"cooplift bridge: simulation stopped: {loop.fault}", file=sys.stderr)
+            return EXIT_ABORTED
+        if all(loop.dead):
+            print("cooplift bridge: every PX4 instance is gone", file=sys.stderr)
+            return EXIT_ABORTED
+        if time.monotonic() >= next_status:
+            next_status += STATUS_PERIOD_S
+            armed = ", ".join(f"{i}: {'armed' if a else 'disarmed'}"
+                              for i, a in enumerate(loop.armed))
+            print(f"  t = {loop.now:7.1f} s ({loop.now / (time.monotonic() - wall0):.2f}x "
+                  f"real time), {armed}", file=sys.stderr, flush=True)
+    return EXIT_OK
