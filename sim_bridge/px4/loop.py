@@ -80,6 +80,7 @@ class Px4InTheLoop:
         self.sensors = [Sensors(cfg.sensors, np.random.default_rng([cfg.seed, i]))
                         for i in range(n)]
         self.links: list[HilLink] = []
+        self.mocap_endpoint = None
         try:
             for i in range(n):
                 self.links.append(HilLink(f"vehicle {i}", cfg.host, cfg.port_base + i))
@@ -88,7 +89,6 @@ class Px4InTheLoop:
             raise
         self.tracker = (LoadTracker(mocap, cfg.seed)
                         if mocap is not None and physics.has_load else None)
-        self.mocap_endpoint = None
         if self.tracker is not None:
             from ..autopilot.mavlink_io import LinkCodec
             from ..runtime.udp import UdpEndpoint

@@ -1,0 +1,168 @@
+"""The simulator side of PX4's HIL link, held to the recorded PX4 v1.16 session
+(``../shared/reference/px4-sitl-1.16-hil/``, session B: RotorPy with every sensor,
+which PX4 armed and flew): a client opens with PX4's own first bytes from that
+capture and answers every HIL_SENSOR as PX4 does (one HIL_ACTUATOR_CONTROLS with
+the same ``time_usec``). Real TCP on loopback; no PX4 needed."""
+
+from __future__ import annotations
+
+import math
+import socket
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pymavlink import mavutil
+from pymavlink.dialects.v20 import common as mavlink
+
+from sim_bridge.autopilot.rate_loop import RateLoopParams
+from sim_bridge.physics import PhysicsParams, QuadrotorParams, ground_state
+from sim_bridge.px4.loop import HilConfig, Px4InTheLoop
+from sim_bridge.px4.sensors import FIELDS_IMU_MAG_BARO, isa_pressure_hpa
+from sim_bridge.px4.sitl import airframe_params
+
+SESSION_B = (Path(__file__).resolve().parents[3] / "shared/reference/px4-sitl-1.16-hil"
+             / "sessionB_rotorpy_full_sensors_flight")
+PX4_TO_SIM = SESSION_B / "sim_px4_to_sim.tlog"
+SIM_TO_PX4 = SESSION_B / "sim_sim_to_px4.tlog"
+needs_capture = pytest.mark.skipif(not PX4_TO_SIM.exists(), reason="HIL capture not present")
+
+
+def _frames(path: Path, limit: int) -> list:
+    log = mavutil.mavlink_connection(str(path), dialect="common")
+    out = []
+    while len(out) < limit:
+        m = log.recv_match()
+        if m is None:
+            break
+        out.append(m)
+    return out
+
+
+def _free_port() -> int:
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def _plant():
+    quad = QuadrotorParams(mass=1.5, inertia=np.array([0.017, 0.017, 0.03]), arm_length=0.25,
+                           cable_length=None, motor_thrust_max=8.0)
+    physics = PhysicsParams(quads=(quad,), load_mass=None)
+    return physics, [RateLoopParams()], ground_state(physics, np.zeros((1, 3)), np.zeros(1))
+
+
+class FakePx4(threading.Thread):
+    """PX4's side of the link: its recorded opening bytes, then one answer per sensor
+    message (``controls`` while ``armed``); records what the simulator sent."""
+
+    def __init__(self, port: int, opening: bytes, controls: float, steps: int) -> None:
+        super().__init__(daemon=True)
+        self.port, self.opening, self.controls, self.steps = port, opening, controls, steps
+        self.received: list = []
+
+    def run(self) -> None:
+        sock = socket.create_connection(("127.0.0.1", self.port), timeout=10)
+        mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+        mav.robust_parsing = True
+        sock.sendall(self.opening)
+        answered = 0
+        while answered < self.steps:
+            data = sock.recv(65536)
+            if not data:
+                break
+            for m in mav.parse_buffer(data) or []:
+                self.received.append(m)
+                if m.get_type() == "HIL_SENSOR":
+                    reply = mavlink.MAVLink_hil_actuator_controls_message(
+                        m.time_usec, [self.controls] * 4 + [0.0] * 12, 129, 1)
+                    sock.sendall(reply.pack(mav))
+                    answered += 1
+        sock.close()
+
+
+@needs_capture
+def test_sensor_stream_matches_what_px4_accepted_in_the_recorded_flight() -> None:
+    recorded = [m for m in _frames(SIM_TO_PX4, 400) if m.get_type() == "HIL_SENSOR"]
+    assert recorded and all(m.fields_updated == 0x1BFF for m in recorded)  # what PX4 armed on
+    opening = b"".join(bytes(m.get_msgbuf()) for m in _frames(PX4_TO_SIM, 2))
+    assert len(opening) > 20  # PX4's COMMAND_LONG (SET_MESSAGE_INTERVAL) and HEARTBEAT
+    physics, loops, state = _plant()
+    port = _free_port()
+    loop = Px4InTheLoop(physics, loops, state, HilConfig(port_base=port, speed=None))
+    peer = FakePx4(port, opening, 0.0, 60)
+    peer.start()
+    try:
+        assert loop.connect(5.0) == []
+        for _ in range(50):
+            loop.step()
+    finally:
+        peer.join(5)
+        loop.close()
+    sensors = [m for m in peer.received if m.get_type() == "HIL_SENSOR"]
+    gps = [m for m in peer.received if m.get_type() == "HIL_GPS"]
+    assert [m.time_usec for m in sensors[:3]] == [4000, 8000, 12000]  # starts at dt, not 0
+    assert all(m.fields_updated == FIELDS_IMU_MAG_BARO == 0x1BFF and m.id == 0 for m in sensors)
+    at_rest = sensors[-1]
+    assert abs(at_rest.zacc + 9.81) < 0.3 and abs(at_rest.xacc) < 0.3  # the ground holds it
+    mag = math.sqrt(at_rest.xmag ** 2 + at_rest.ymag ** 2 + at_rest.zmag ** 2)
+    assert abs(mag - 0.506) < 0.01 and at_rest.zmag > 0.4  # the field PX4's model expects
+    assert abs(at_rest.abs_pressure - isa_pressure_hpa(0.0)) < 0.1 and at_rest.temperature == 15
+    # 10 Hz fixes on the 100 ms grid (the first with the first sensors), as recorded
+    assert [m.time_usec for m in gps[:3]] == [4000, 100000, 200000]
+    assert all(m.fix_type == 3 and m.eph == 30 and m.epv == 40 and m.satellites_visible == 10
+               for m in gps)
+    assert loop.stats.missed == [0]  # every step answered
+
+
+def test_controls_drive_the_rotors_through_the_thrust_curve() -> None:
+    physics, loops, state = _plant()
+    port = _free_port()
+    loop = Px4InTheLoop(physics, loops, state, HilConfig(port_base=port, speed=None))
+    peer = FakePx4(port, b"", 0.7, 400)  # 0.7 x 4 x 8 N = 22.4 N > 14.7 N of weight
+    peer.start()
+    try:
+        assert loop.connect(5.0) == []
+        for _ in range(375):  # 1.5 s
+            loop.step()
+    finally:
+        peer.join(5)
+        loop.close()
+    st = loop.plant.state
+    assert loop.armed == [True]
+    assert np.allclose(st.motor_thrust[0], 0.7 * 8.0, atol=1e-3)  # through the rotor lag
+    # F = m a: (22.4 - 14.715) / 1.5 = 5.12 m/s^2 up, about 5.8 m after 1.5 s (rotor lag)
+    assert -6.0 < st.x_quads[0][2] < -4.5
+
+
+def test_a_closed_link_is_a_dead_vehicle_whose_rotors_stop() -> None:
+    physics, loops, state = _plant()
+    port = _free_port()
+    loop = Px4InTheLoop(physics, loops, state, HilConfig(port_base=port, speed=None))
+    peer = FakePx4(port, b"", 0.7, 100)
+    peer.start()
+    try:
+        assert loop.connect(5.0) == []
+        for _ in range(110):
+            loop.step()
+    finally:
+        peer.join(5)
+        loop.close()
+    assert loop.dead == [True] and "closed its simulator link" in loop.stats.dead[0]
+    assert np.all(loop.plant._modes == 0)  # motors off
+
+
+def test_airframe_params_state_the_plants_geometry_and_hover() -> None:
+    physics, loops, _ = _plant()
+    p = airframe_params(physics.quads[0], physics.gravity, 0.0)
+    d = 0.25 / math.sqrt(2.0)
+    assert (p["CA_ROTOR0_PX"], p["CA_ROTOR0_PY"]) == pytest.approx((d, d))  # front right
+    assert (p["CA_ROTOR1_PX"], p["CA_ROTOR1_PY"]) == pytest.approx((-d, -d))  # rear left
+    assert p["CA_ROTOR0_KM"] > 0 > p["CA_ROTOR2_KM"]  # CCW +, as PX4 signs it
+    assert p["MPC_THR_HOVER"] == pytest.approx(1.5 * physics.gravity / 32.0, rel=1e-3)
+    q = airframe_params(physics.quads[0], physics.gravity, 0.5)
+    u = q["MPC_THR_HOVER"]
+    assert 0.5 * u * u + 0.5 * u == pytest.approx(1.5 * physics.gravity / 32.0, rel=1e-6)

@@ -1,0 +1,88 @@
+"""`cooplift fly` against real PX4 v1.16 SITL firmware flying the project's physics
+(`cooplift bridge --px4`). Needs a PX4 SITL build: its folder in COOPLIFT_PX4_BUILD
+(docs/px4.md); skipped without it (CI has no PX4). Real time, real processes."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+MISSION = ROOT / "mission_configs" / "free-flying-quad.yaml"
+BUILD = os.environ.get("COOPLIFT_PX4_BUILD")
+pytestmark = pytest.mark.skipif(not BUILD, reason="COOPLIFT_PX4_BUILD not set (no PX4 SITL)")
+PY = [sys.executable, "-m", "gcs"]
+
+
+def _bridge(duration_s: float) -> subprocess.Popen:
+    proc = subprocess.Popen(PY + ["bridge", str(MISSION), "--px4", "--duration", str(duration_s)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    line = proc.stdout.readline()  # the endpoints, once PX4 connected
+    assert line.startswith("cooplift bridge (PX4 SITL in the loop)"), proc.stderr.read()
+    return proc
+
+
+def _px4_children(pid: int) -> list[int]:
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+                cmd = (entry / "cmdline").read_bytes().split(b"\0")[0]
+            except OSError:
+                continue
+            if int(stat[1]) == pid and cmd.endswith(b"bin/px4"):
+                out.append(int(entry.name))
+    return out
+
+
+def _fly(out: Path, timeout_s: float) -> subprocess.CompletedProcess:
+    return subprocess.run(PY + ["fly", str(MISSION), "--connect", "udpin://0.0.0.0:14540",
+                                "--out", str(out), "--no-plots", "--quiet"],
+                          capture_output=True, text=True, timeout=timeout_s, cwd=ROOT)
+
+
+def test_free_flying_quad_takes_off_and_tracks_the_circle_on_real_px4(tmp_path) -> None:
+    bridge = _bridge(75.0)
+    try:
+        r = _fly(tmp_path, 120)
+    finally:
+        bridge.send_signal(signal.SIGINT)
+        bridge.communicate(timeout=30)
+    assert r.returncode == 0, r.stderr
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["completed"] and m["takeoff_s"] > 0  # from the ground, through PX4's arming
+    assert m["mean_load_error_m"] < 0.10, m  # PX4's estimate, its rate loop, our physics
+    events = [json.loads(x) for x in (tmp_path / "events.jsonl").read_text().splitlines()]
+    assert any(e.get("phase") == "ARM" for e in events)
+
+
+def test_a_killed_px4_instance_ends_the_flight_with_the_reason(tmp_path) -> None:
+    bridge = _bridge(75.0)
+    try:
+        fly = subprocess.Popen(PY + ["fly", str(MISSION), "--connect", "udpin://0.0.0.0:14540",
+                                     "--out", str(tmp_path), "--no-plots", "--quiet"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               cwd=ROOT)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:  # until it flies the reference
+            ev = tmp_path / "events.jsonl"
+            if ev.exists() and '"phase": "FLY"' in ev.read_text():
+                break
+            time.sleep(0.2)
+        time.sleep(3.0)
+        for pid in _px4_children(bridge.pid):
+            os.kill(pid, signal.SIGKILL)
+        _, err = fly.communicate(timeout=60)
+    finally:
+        bridge.send_signal(signal.SIGINT)
+        bridge.communicate(timeout=30)
+    assert fly.returncode == 1, err
+    assert "quad1: heartbeat lost" in err or "quad1: telemetry lost" in err, err
