@@ -82,7 +82,7 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
                 tmp = tempfile.TemporaryDirectory(prefix="cooplift-px4-")
             root = options.workdir or Path(tmp.name)
             for i, quad in enumerate(physics.quads):
-                params = airframe_params(quad, physics.gravity, fv.rate_loops[i].thr_mdl_fac)
+                params = airframe_params(quad, physics.gravity, fv.rate_loops[i])
                 instances.append(Px4Instance(build, i, params, root / f"px4-{i}"))
         missing = loop.connect(CONNECT_TIMEOUT_S)
         if missing:

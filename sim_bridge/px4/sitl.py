@@ -15,10 +15,12 @@ import os
 import signal
 import subprocess
 from collections.abc import Mapping
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 
+from ..autopilot.rate_loop import RateLoopParams
 from ..physics.params import QuadrotorParams
 
 AIRFRAME_MODEL = "none_iris"  # PX4 SITL's external-simulator quad (airframe 10016)
@@ -37,15 +39,20 @@ def build_folder(path: str | Path | None) -> Path:
     return folder
 
 
-def airframe_params(quad: QuadrotorParams, gravity: float, thr_mdl_fac: float) -> dict[str, float]:
+def airframe_params(quad: QuadrotorParams, gravity: float,
+                    rate_loop: RateLoopParams) -> dict[str, float]:
     """PX4 parameters stating the plant's airframe: the allocation geometry (rotor
     positions and torque coefficients, PX4 quad-X order and spins), the thrust curve,
-    and the hover thrust as a starting point of PX4's hover-thrust estimator."""
+    the rate controller the emulated PX4 runs (the same PX4 names), and the hover
+    thrust as a starting point of PX4's hover-thrust estimator."""
+    thr_mdl_fac = rate_loop.thr_mdl_fac
     d = quad.arm_length / np.sqrt(2.0)
     px = (d, -d, d, -d)
     py = (d, -d, -d, d)
     km = (1.0, 1.0, -1.0, -1.0)  # + counter-clockwise seen from above (PX4's sign)
-    params: dict[str, float] = {"CA_ROTOR_COUNT": 4, "THR_MDL_FAC": thr_mdl_fac}
+    params: dict[str, float] = {f.name.upper(): float(getattr(rate_loop, f.name))
+                                for f in fields(rate_loop)}
+    params["CA_ROTOR_COUNT"] = 4
     for i in range(4):
         params[f"CA_ROTOR{i}_PX"] = px[i]
         params[f"CA_ROTOR{i}_PY"] = py[i]
@@ -66,7 +73,7 @@ class Px4Instance:
         workdir.mkdir(parents=True, exist_ok=True)
         env = dict(os.environ, PX4_SIM_MODEL=AIRFRAME_MODEL)
         for name, value in params.items():
-            env[f"PX4_PARAM_{name}"] = f"{value:.6g}" if isinstance(value, float) else str(value)
+            env[f"PX4_PARAM_{name}"] = f"{value:.6g}"
         self.log_path = workdir / "px4.log"
         self._log = self.log_path.open("wb")
         self.proc = subprocess.Popen([str(build / "bin" / "px4"), "-i", str(index), "-d",

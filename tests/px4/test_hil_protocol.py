@@ -157,12 +157,13 @@ def test_a_closed_link_is_a_dead_vehicle_whose_rotors_stop() -> None:
 
 def test_airframe_params_state_the_plants_geometry_and_hover() -> None:
     physics, loops, _ = _plant()
-    p = airframe_params(physics.quads[0], physics.gravity, 0.0)
+    p = airframe_params(physics.quads[0], physics.gravity, loops[0])
     d = 0.25 / math.sqrt(2.0)
     assert (p["CA_ROTOR0_PX"], p["CA_ROTOR0_PY"]) == pytest.approx((d, d))  # front right
     assert (p["CA_ROTOR1_PX"], p["CA_ROTOR1_PY"]) == pytest.approx((-d, -d))  # rear left
     assert p["CA_ROTOR0_KM"] > 0 > p["CA_ROTOR2_KM"]  # CCW +, as PX4 signs it
     assert p["MPC_THR_HOVER"] == pytest.approx(1.5 * physics.gravity / 32.0, rel=1e-3)
-    q = airframe_params(physics.quads[0], physics.gravity, 0.5)
+    assert p["MC_ROLLRATE_P"] == loops[0].mc_rollrate_p and p["IMU_DGYRO_CUTOFF"] == 30.0
+    q = airframe_params(physics.quads[0], physics.gravity, RateLoopParams(thr_mdl_fac=0.5))
     u = q["MPC_THR_HOVER"]
     assert 0.5 * u * u + 0.5 * u == pytest.approx(1.5 * physics.gravity / 32.0, rel=1e-6)
