@@ -18,7 +18,6 @@ import select
 import signal
 import subprocess
 import sys
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -42,6 +41,7 @@ from .fly_setup import (
     link_config,
     telemetry_rates,
 )
+from .interrupts import CtrlC
 from .kernels import prepare, warm_controller
 from .latency import LatencyCompensator
 from .lifecycle import EXIT_LINK, FlightRunner, FlyPlan, FlyResult, Phase
@@ -107,31 +107,6 @@ def cycle_factory(fv: FlyViews, recorder: Recorder) -> Callable[[object, bool], 
                             recorder if recording else None, monitor, comp, fv.flat_model)
 
     return make
-
-
-class _Interrupts:
-    """First Ctrl-C: the operator abort (flag); second: KeyboardInterrupt (hard exit,
-    the abort is still sent once). Only installed from the main thread."""
-
-    def __init__(self, runner: FlightRunner) -> None:
-        self.runner = runner
-        self.count = 0
-        self.previous: Any = None
-
-    def __enter__(self) -> _Interrupts:
-        if threading.current_thread() is threading.main_thread():
-            self.previous = signal.signal(signal.SIGINT, self._handle)
-        return self
-
-    def _handle(self, _sig: int, _frame: Any) -> None:
-        self.count += 1
-        self.runner.operator_abort = True
-        if self.count > 1:
-            raise KeyboardInterrupt
-
-    def __exit__(self, *_exc: object) -> None:
-        if self.previous is not None:
-            signal.signal(signal.SIGINT, self.previous)
 
 
 class BridgeProcess:
@@ -265,7 +240,7 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
             runner._finish(EXIT_LINK, f"link: {exc}")
             result = runner.result
         else:
-            with _Interrupts(runner):
+            with CtrlC(on_press=lambda: setattr(runner, "operator_abort", True)):
                 result = runner.run()
     finally:
         link.close()

@@ -8,17 +8,15 @@ function call. Everything the cycle does is ``gcs.runner.cycle`` (shared with
 
 from __future__ import annotations
 
-import signal
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 from gcs.control.output import fast_frozen
 from sim_bridge.physics import NonFiniteStateError, SlackCableError
 
 from .clock import Clock
 from .cycle import ControlCycle, Measurement, Setpoints
+from .interrupts import CtrlC
 
 
 @dataclass(frozen=True)
@@ -76,31 +74,6 @@ def _one_cycle(plant: object, cycle: ControlCycle, ideal_thrust: bool, steps: in
     return None
 
 
-class _CtrlC:
-    """Ctrl-C during the loop sets a flag the loop reads between cycles: raised at any
-    bytecode, a KeyboardInterrupt can land inside a compiled kernel's call, which then
-    fails as a SystemError and loses the partial run. A second Ctrl-C raises at once.
-    Only installed from the main thread (signal handlers live there)."""
-
-    def __init__(self) -> None:
-        self.pressed = False
-        self._previous: Any = None
-
-    def __enter__(self) -> _CtrlC:
-        if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handle)
-        return self
-
-    def _handle(self, _sig: int, _frame: Any) -> None:
-        if self.pressed:
-            raise KeyboardInterrupt
-        self.pressed = True
-
-    def __exit__(self, *_exc: object) -> None:
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-
-
 def run_closed_loop(plant: object, cycle: ControlCycle, settings: LoopSettings, clock: Clock,
                     progress: Callable[[float], None] | None = None) -> SimResult:
     """Run until ``duration_s`` or an abort (slack cable, a broken limit, Ctrl-C)."""
@@ -112,7 +85,7 @@ def run_closed_loop(plant: object, cycle: ControlCycle, settings: LoopSettings, 
     start = clock.now()
     abort: str | None = None
     done = 0
-    with _CtrlC() as ctrl_c:
+    with CtrlC() as ctrl_c:
         try:
             for _ in range(n_cycles):
                 if ctrl_c.pressed:

@@ -84,24 +84,31 @@ class FakePx4(threading.Thread):
         sock.close()
 
 
+def _fly_against(controls: float, answers: int, steps: int, opening: bytes = b""):
+    """The loop stepped ``steps`` times against a FakePx4 answering ``answers`` sensor
+    messages with ``controls``; (loop, peer) once both are done."""
+    physics, loops, state = _plant()
+    port = _free_port()
+    loop = Px4InTheLoop(physics, loops, state, HilConfig(port_base=port, speed=None))
+    peer = FakePx4(port, opening, controls, answers)
+    peer.start()
+    try:
+        assert loop.connect(5.0) == []
+        for _ in range(steps):
+            loop.step()
+    finally:
+        peer.join(5)
+        loop.close()
+    return loop, peer
+
+
 @needs_capture
 def test_sensor_stream_matches_what_px4_accepted_in_the_recorded_flight() -> None:
     recorded = [m for m in _frames(SIM_TO_PX4, 400) if m.get_type() == "HIL_SENSOR"]
     assert recorded and all(m.fields_updated == 0x1BFF for m in recorded)  # what PX4 armed on
     opening = b"".join(bytes(m.get_msgbuf()) for m in _frames(PX4_TO_SIM, 2))
     assert len(opening) > 20  # PX4's COMMAND_LONG (SET_MESSAGE_INTERVAL) and HEARTBEAT
-    physics, loops, state = _plant()
-    port = _free_port()
-    loop = Px4InTheLoop(physics, loops, state, HilConfig(port_base=port, speed=None))
-    peer = FakePx4(port, opening, 0.0, 60)
-    peer.start()
-    try:
-        assert loop.connect(5.0) == []
-        for _ in range(50):
-            loop.step()
-    finally:
-        peer.join(5)
-        loop.close()
+    loop, peer = _fly_against(0.0, 60, 50, opening)
     sensors = [m for m in peer.received if m.get_type() == "HIL_SENSOR"]
     gps = [m for m in peer.received if m.get_type() == "HIL_GPS"]
     assert [m.time_usec for m in sensors[:3]] == [4000, 8000, 12000]  # starts at dt, not 0
@@ -119,18 +126,7 @@ def test_sensor_stream_matches_what_px4_accepted_in_the_recorded_flight() -> Non
 
 
 def test_controls_drive_the_rotors_through_the_thrust_curve() -> None:
-    physics, loops, state = _plant()
-    port = _free_port()
-    loop = Px4InTheLoop(physics, loops, state, HilConfig(port_base=port, speed=None))
-    peer = FakePx4(port, b"", 0.7, 400)  # 0.7 x 4 x 8 N = 22.4 N > 14.7 N of weight
-    peer.start()
-    try:
-        assert loop.connect(5.0) == []
-        for _ in range(375):  # 1.5 s
-            loop.step()
-    finally:
-        peer.join(5)
-        loop.close()
+    loop, _ = _fly_against(0.7, 400, 375)  # 1.5 s at 0.7 x 4 x 8 N = 22.4 N > 14.7 N weight
     st = loop.plant.state
     assert loop.armed == [True]
     assert np.allclose(st.motor_thrust[0], 0.7 * 8.0, atol=1e-3)  # through the rotor lag
@@ -139,18 +135,7 @@ def test_controls_drive_the_rotors_through_the_thrust_curve() -> None:
 
 
 def test_a_closed_link_is_a_dead_vehicle_whose_rotors_stop() -> None:
-    physics, loops, state = _plant()
-    port = _free_port()
-    loop = Px4InTheLoop(physics, loops, state, HilConfig(port_base=port, speed=None))
-    peer = FakePx4(port, b"", 0.7, 100)
-    peer.start()
-    try:
-        assert loop.connect(5.0) == []
-        for _ in range(110):
-            loop.step()
-    finally:
-        peer.join(5)
-        loop.close()
+    loop, _ = _fly_against(0.7, 100, 110)  # the peer leaves after 100 answers
     assert loop.dead == [True] and "closed its simulator link" in loop.stats.dead[0]
     assert np.all(loop.plant._modes == 0)  # motors off
 
