@@ -91,7 +91,7 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
             return fail(f"PX4 instance(s) {missing} did not connect to the simulator within "
                         f"{CONNECT_TIMEOUT_S:g} s{': ' + why if why else ''}", EXIT_LINK)
         print(describe(physics.n, cfg.port_base), flush=True)
-        return _run(loop, options, instances)
+        return _run(loop, options)
     except KeyboardInterrupt:
         return EXIT_OK
     finally:
@@ -102,7 +102,7 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
             tmp.cleanup()
 
 
-def _run(loop: object, options: Px4Options, instances: list) -> int:
+def _run(loop: object, options: Px4Options) -> int:
     from .fly_cli import EXIT_ABORTED, EXIT_OK
 
     next_status = time.monotonic() + STATUS_PERIOD_S
