@@ -113,12 +113,10 @@ class BridgeProcess:
     """``cooplift bridge MISSION`` as a child process; ``stop`` sends it SIGINT. Its
     endpoints line comes after it compiled its kernels (a cold cache: tens of seconds)."""
 
-    def __init__(self, mission: Path, lockstep: bool, ports: Ports, log_path: Path,
+    def __init__(self, mission: Path, bridge_args: list[str], log_path: Path,
                  ready_timeout_s: float = 180.0) -> None:
-        argv = [sys.executable, "-m", "gcs", "bridge", str(mission),
-                "--lockstep" if lockstep else "--realtime", "--exit-with-parent",
-                "--port-base", str(ports.vehicle_base), "--gcs-port-base", str(ports.gcs_base),
-                "--mocap-port", str(ports.mocap)]
+        argv = [sys.executable, "-m", "gcs", "bridge", str(mission), "--exit-with-parent",
+                *bridge_args]
         self._log = log_path.open("w", encoding="utf-8")  # its stderr: never a full pipe
         self.proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=self._log, text=True)
         self.argv = argv
@@ -151,8 +149,11 @@ class BridgeProcess:
 def _start_bridge(spec: MissionSpec, fv: FlyViews, options: FlyOptions, lockstep: bool,
                   rig: FaultRig | None = None) -> Any:
     if options.mission_path is not None:
-        return BridgeProcess(options.mission_path, lockstep, options.ports,
-                             options.out_dir / "bridge.log")
+        ports = options.ports
+        return BridgeProcess(options.mission_path, [
+            "--lockstep" if lockstep else "--realtime", "--port-base", str(ports.vehicle_base),
+            "--gcs-port-base", str(ports.gcs_base), "--mocap-port", str(ports.mocap)],
+            options.out_dir / "bridge.log")
     from sim_bridge.bridge import LOCKSTEP, REALTIME, Bridge
 
     setup = bridge_setup(spec, fv, options.ports)

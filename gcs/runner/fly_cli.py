@@ -11,6 +11,7 @@ emulated PX4 autopilots on UDP until Ctrl-C (or SIGTERM).
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import signal
 import sys
@@ -118,6 +119,11 @@ def configure_fly(p: argparse.ArgumentParser) -> None:
                    help="how long to wait for every vehicle's heartbeat (default 10)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    p.add_argument("--px4", action="store_true",
+                   help="fly real PX4 SITL firmware: start `cooplift bridge MISSION --px4` and "
+                        "connect to PX4's offboard ports (docs/px4.md)")
+    p.add_argument("--px4-build", type=Path, metavar="DIR",
+                   help="with --px4: PX4's build folder (default $COOPLIFT_PX4_BUILD)")
     g = p.add_argument_group("link faults on every vehicle link of the embedded bridge "
                              "(override the mission's faults; docs/reliability.md)")
     g.add_argument("--link-loss", type=_probability, metavar="P",
@@ -168,6 +174,8 @@ def run_fly(args: argparse.Namespace) -> int:
         fv = fly_views(spec)
     except (MissionError, ValueError, OSError) as exc:
         return _fail(exc, EXIT_INVALID)
+    if args.px4:
+        return _fly_px4(args, spec)
     # the mission's own connection strings unless the command line gives some
     connect = args.connect or list(spec.connections.vehicles) or None
     tracker = args.tracker or spec.connections.load_tracker
@@ -202,6 +210,48 @@ def run_fly(args: argparse.Namespace) -> int:
     return r.exit_code
 
 
+def _fly_px4(args: argparse.Namespace, spec: MissionSpec) -> int:
+    """``fly --px4``: the PX4 bridge as a child process, then ``fly --connect`` to PX4's
+    offboard ports; PX4's estimate against the simulator's truth into metrics.json."""
+    from .fly import BridgeProcess
+    from .metrics import write_metrics
+    from .px4_bridge import PX4_GCS_PORT
+    from .px4_estimate import estimate_errors
+
+    if args.connect or args.realtime or args.bridge_process:
+        return _fail("--px4: starts its own PX4 instances (not with --connect, --realtime "
+                     "or --bridge-process)", EXIT_INVALID)
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
+    out = args.out if args.out is not None else Path("runs") / f"{spec.name}-px4-{stamp}"
+    out.mkdir(parents=True, exist_ok=True)
+    truth = out / "truth.csv"
+    bridge_args = ["--px4", "--truth", str(truth)]
+    if args.px4_build is not None:
+        bridge_args += ["--px4-build", str(args.px4_build)]
+    try:
+        bridge = BridgeProcess(args.mission, bridge_args, out / "bridge.log", 300.0)
+    except OSError as exc:
+        tail = (out / "bridge.log").read_text(errors="replace").strip().splitlines()[-1:]
+        return _fail(f"--px4: {exc}{': ' + tail[0] if tail else ''}", EXIT_LINK)
+    args.connect = [f"udpin://0.0.0.0:{PX4_GCS_PORT + i}" for i in range(spec.n)]
+    args.out = out
+    args.px4 = False
+    try:
+        code = run_fly(args)
+    finally:
+        try:
+            bridge.stop()
+        except RuntimeError as exc:
+            print(f"cooplift: {exc}", file=sys.stderr)
+    metrics_path = out / "metrics.json"
+    if metrics_path.exists() and truth.exists():
+        metrics = json.loads(metrics_path.read_text())
+        metrics["px4_estimate"] = estimate_errors(out / "flight.tlog", truth,
+                                                  [i + 1 for i in range(spec.n)])
+        write_metrics(metrics_path, metrics)
+    return code
+
+
 # --- bridge ------------------------------------------------------------------------
 def configure_bridge(p: argparse.ArgumentParser) -> None:
     p.add_argument("mission", type=Path, help="mission file (YAML)")
@@ -227,6 +277,8 @@ def configure_bridge(p: argparse.ArgumentParser) -> None:
                           "wall clock flies it)")
     px4.add_argument("--duration", type=seconds_arg, metavar="S",
                      help="stop after S simulated seconds (default: at Ctrl-C)")
+    px4.add_argument("--truth", type=Path, metavar="CSV",
+                     help="write the vehicles' true positions (50 Hz, simulated time)")
 
 
 def run_bridge(args: argparse.Namespace) -> int:
@@ -244,9 +296,10 @@ def run_bridge(args: argparse.Namespace) -> int:
     if args.px4 or args.px4_attach:
         from .px4_bridge import Px4Options, run_px4_bridge
 
-        return run_px4_bridge(spec, fv, Px4Options(build=args.px4_build, attach=args.px4_attach,
-                                                   speed=args.speed, duration_s=args.duration),
-                              _ports(args))
+        return run_px4_bridge(spec, fv, Px4Options(
+            build=args.px4_build, attach=args.px4_attach, speed=args.speed,
+            duration_s=args.duration, truth=args.truth,
+            exit_with_parent=args.exit_with_parent), _ports(args))
     # compile before the ports are bound and the clock runs (the endpoints line, which
     # a parent process waits for, comes only once the bridge can step at full speed)
     prepare(f"of {spec.name}'s simulator",

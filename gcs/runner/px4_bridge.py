@@ -11,6 +11,7 @@ Missions with a load start in the air with taut cables; their ground start
 
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 import time
@@ -27,6 +28,7 @@ from .kernels import prepare, warm_plant
 PX4_OFFBOARD_PORT, PX4_GCS_PORT = 14580, 14540  # PX4 binds 14580 + i, sends to 14540 + i
 CONNECT_TIMEOUT_S = 60.0  # PX4 boots in about 0.3 s; a loaded machine is slower
 STATUS_PERIOD_S = 5.0
+TRUTH_PERIOD_US = 20_000  # 50 Hz
 
 
 @dataclass(frozen=True)
@@ -36,6 +38,8 @@ class Px4Options:
     speed: float | None = 1.0
     workdir: Path | None = None  # instance folders (default: a temporary folder)
     duration_s: float | None = None  # stop after this much simulated time (None: Ctrl-C)
+    truth: Path | None = None  # the vehicles' true states, CSV, for the estimate's error
+    exit_with_parent: bool = False  # stop when the process that started this one exits
 
 
 def describe(n: int, port_base: int) -> str:
@@ -103,22 +107,66 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
 
 
 def _run(loop: object, options: Px4Options) -> int:
-    from .fly_cli import EXIT_ABORTED, EXIT_OK
+    from .fly_cli import EXIT_OK
 
     next_status = time.monotonic() + STATUS_PERIOD_S
     wall0 = time.monotonic()
-    while options.duration_s is None or loop.now < options.duration_s:
-        loop.step()
-        if loop.fault is not None:
-            print(f"cooplift bridge: simulation stopped: {loop.fault}", file=sys.stderr)
-            return EXIT_ABORTED
-        if all(loop.dead):
-            print("cooplift bridge: every PX4 instance is gone", file=sys.stderr)
-            return EXIT_ABORTED
-        if time.monotonic() >= next_status:
-            next_status += STATUS_PERIOD_S
-            armed = ", ".join(f"{i}: {'armed' if a else 'disarmed'}"
-                              for i, a in enumerate(loop.armed))
-            print(f"  t = {loop.now:7.1f} s ({loop.now / (time.monotonic() - wall0):.2f}x "
-                  f"real time), {armed}", file=sys.stderr, flush=True)
+    truth = TruthLog(options.truth, loop.physics.n) if options.truth is not None else None
+    parent = os.getppid()
+    try:
+        while options.duration_s is None or loop.now < options.duration_s:
+            loop.step()
+            if options.exit_with_parent and loop.stats.steps % 250 == 0 \
+                    and os.getppid() != parent:
+                break
+            if truth is not None:
+                truth.write(loop)
+            code = _check(loop)
+            if code is not None:
+                return code
+            if time.monotonic() >= next_status:
+                next_status += STATUS_PERIOD_S
+                armed = ", ".join(f"{i}: {'armed' if a else 'disarmed'}"
+                                  for i, a in enumerate(loop.armed))
+                print(f"  t = {loop.now:7.1f} s ({loop.now / (time.monotonic() - wall0):.2f}x "
+                      f"real time), {armed}", file=sys.stderr, flush=True)
+    finally:
+        if truth is not None:
+            truth.close()
     return EXIT_OK
+
+
+class TruthLog:
+    """The vehicles' true positions (NED, m) every ``TRUTH_PERIOD_US`` of simulated time,
+    flushed row by row: PX4's own time is the simulator's, so its estimates
+    (``time_boot_ms``) line up with these rows exactly."""
+
+    def __init__(self, path: Path, n: int) -> None:
+        self.f = path.open("w", encoding="utf-8")
+        self.f.write("t," + ",".join(f"x_{i},y_{i},z_{i}" for i in range(n)) + "\n")
+        self.f.flush()
+        self._next_us = 0
+
+    def write(self, loop: object) -> None:
+        if loop.t_us < self._next_us:
+            return
+        self._next_us = loop.t_us + TRUTH_PERIOD_US
+        pos = [s.position for s in loop.sampler.samples(loop.k)]
+        self.f.write(f"{loop.now:.4f}," + ",".join(f"{p[0]:.5f},{p[1]:.5f},{p[2]:.5f}"
+                                                    for p in pos) + "\n")
+        self.f.flush()
+
+    def close(self) -> None:
+        self.f.close()
+
+
+def _check(loop: object) -> int | None:
+    from .fly_cli import EXIT_ABORTED
+
+    if loop.fault is not None:
+        print(f"cooplift bridge: simulation stopped: {loop.fault}", file=sys.stderr)
+        return EXIT_ABORTED
+    if all(loop.dead):
+        print("cooplift bridge: every PX4 instance is gone", file=sys.stderr)
+        return EXIT_ABORTED
+    return None

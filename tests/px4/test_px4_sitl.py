@@ -86,3 +86,16 @@ def test_a_killed_px4_instance_ends_the_flight_with_the_reason(tmp_path) -> None
         bridge.communicate(timeout=30)
     assert fly.returncode == 1, err
     assert "quad1: heartbeat lost" in err or "quad1: telemetry lost" in err, err
+
+
+def test_fly_px4_in_one_command_records_px4s_estimate_against_the_truth(tmp_path) -> None:
+    r = subprocess.run(PY + ["fly", str(MISSION), "--px4", "--out", str(tmp_path),
+                             "--no-plots", "--quiet"], capture_output=True, text=True,
+                       timeout=300, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    est = m["px4_estimate"]["0"]
+    assert m["completed"] and est["samples"] > 500  # about 30 Hz over the flight
+    bias = est["position_bias_ned_m"]
+    assert abs(bias[0]) < 0.05 and abs(bias[1]) < 0.05  # GPS-fused, 30 cm eph: cm-level
+    assert max(est["position_noise_ned_m"]) < 0.1
