@@ -99,3 +99,32 @@ def test_fly_px4_in_one_command_records_px4s_estimate_against_the_truth(tmp_path
     bias = est["position_bias_ned_m"]
     assert abs(bias[0]) < 0.05 and abs(bias[1]) < 0.05  # GPS-fused, 30 cm eph: cm-level
     assert max(est["position_noise_ned_m"]) < 0.1
+
+
+def test_px4s_own_sih_vehicle_flies_the_shipped_mission_from_the_ground(tmp_path) -> None:
+    """The first contact with real PX4 (../shared/reference/px4-sitl-1.16-sih-flight/):
+    the shipped mission aborted at arming (the EKF put the standing vehicle outside a
+    fence whose floor is z = 0) and no profile matched PX4's vehicle. Now
+    `px4-sitl-quad.yaml` flies PX4 SIH as shipped."""
+    build = Path(BUILD)
+    work = tmp_path / "px4"
+    work.mkdir()
+    env = dict(os.environ, PX4_SIM_MODEL="sihsim_quadx", PX4_SIMULATOR="sihsim")
+    px4 = subprocess.Popen([str(build / "bin" / "px4"), "-i", "0", "-d", str(build / "etc")],
+                           cwd=work, env=env, stdin=subprocess.DEVNULL,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                           start_new_session=True)
+    try:
+        r = subprocess.run(PY + ["fly", str(ROOT / "mission_configs" / "px4-sitl-quad.yaml"),
+                                 "--connect", "udpin://0.0.0.0:14540", "--connect-timeout", "30",
+                                 "--out", str(tmp_path / "run"), "--no-plots", "--quiet"],
+                           capture_output=True, text=True, timeout=180, cwd=ROOT)
+    finally:
+        px4.send_signal(signal.SIGTERM)
+        px4.wait(10)
+    assert r.returncode == 0, r.stderr
+    m = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert m["completed"] and m["takeoff_s"] > 0
+    # SIH's 1 N s/m drag against a PD loop: tens of centimetres (issue: the controller
+    # in the world); bounded, not yet small
+    assert m["mean_load_error_m"] < 1.0
