@@ -9,7 +9,7 @@ vehicles:
 load: null
 controller:
   kind: free-flying-quad
-  gains: {k_x: 2.0, k_v: 2.5, k_Q: 25.0}
+  gains: {k_x: 2.0, k_v: 2.5, k_Q: 25.0, disturbance_observer_hz: 1.0}  # SIH's drag: the force observer
 trajectory:
   kind: circle
   center: [0.0, 0.0, -3.0]

@@ -15,6 +15,7 @@ from numba import njit
 
 from gcs.flatness.forward import FlatModel, flat_jets, total_tension_singularity
 
+from .disturbance import HorizontalForceObserver
 from .filters import DirtyDerivative, tangent
 from .inner_loop import rate_law, thrust_direction
 from .output import ControlOutput, LyapunovValues, Reference, fast_frozen
@@ -82,9 +83,14 @@ class FreeFlyingLaw:
         self._rates = np.zeros((n, 3))
         self._thrust = np.zeros(n)
         self._w0 = np.zeros((n, 3))
+        self._observer = (HorizontalForceObserver(self.mQ, config.gravity,
+                                                  gains.disturbance_observer_hz)
+                          if gains.disturbance_observer_hz > 0.0 else None)
 
     def reset(self) -> None:
         self._filter.reset()
+        if self._observer is not None:
+            self._observer.reset()
 
     def compute(self, st: ControllerState) -> ControlOutput:
         t = st.t
@@ -110,6 +116,8 @@ class FreeFlyingLaw:
         g = self.gains
         v_pos = position_law(xQd, st.x_Q, st.v_Q, self.mQ, self.config.gravity, g.k_x, g.k_v,
                              self.weight_share, self._f)
+        if self._observer is not None:  # f* = m (g e3 - a_d) + d^ (gcs.control.disturbance)
+            self._f[:, 0] += self._observer.update(t, st.v_Q, st.R, self._thrust)
         thrust_direction(self._f, self._rstar, self._rsdot, self._Tstar)
         if not self.analytic:
             self._rsdot[:] = tangent(self._filter.update(self._rstar.copy(), t), self._rstar)

@@ -138,16 +138,23 @@ class FreeFlyingGains:
     """Gains of the geometric position controller of one free-flying quadrotor.
 
     k_x: 1/s^2, k_v: 1/s (position PD); k_Q: 1/s (thrust direction); k_yaw: 1/s.
+    disturbance_observer_hz: bandwidth (Hz) of the horizontal external-force observer
+    (``gcs.control.disturbance``); 0 turns it off.
     """
 
     k_x: float
     k_v: float
     k_Q: float  # noqa: N815 (paper symbol)
     k_yaw: float
+    disturbance_observer_hz: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("k_x", "k_v", "k_Q", "k_yaw"):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        hz = float(self.disturbance_observer_hz)
+        if not (math.isfinite(hz) and hz >= 0.0):
+            raise ValueError(f"disturbance_observer_hz: must be finite and >= 0, got {hz!r}")
+        object.__setattr__(self, "disturbance_observer_hz", hz)
 
 
 @dataclass(frozen=True)

@@ -56,7 +56,8 @@ class GainsSpec(Section):
     Lyapunov function (20) for the backstepping rate law.
 
     The free-flying kinds use ``k_x``, ``k_v`` on each vehicle's position, ``k_Q`` and
-    ``k_yaw``; the others are ignored there.
+    ``k_yaw``; the others are ignored there. ``disturbance_observer_hz`` (free-flying
+    kinds): bandwidth of the horizontal force observer (0: off).
     """
 
     k_x: PositiveReal = 4.0
@@ -68,6 +69,7 @@ class GainsSpec(Section):
     # c of (20)-(21); 1 (the paper's) does not converge with the backstepping law
     # (docs/controller.md); only reported in V_inner with the cascade law.
     inner_weight: PositiveReal = 10.0
+    disturbance_observer_hz: NonNegativeReal = 0.0
 
 
 class ControllerSpec(Section):

@@ -185,7 +185,8 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
     )
     if c.kind in FREE_FLYING_KINDS:
         gains: CooperativeGains | FreeFlyingGains = FreeFlyingGains(
-            k_x=g.k_x, k_v=g.k_v, k_Q=g.k_Q, k_yaw=g.k_yaw)
+            k_x=g.k_x, k_v=g.k_v, k_Q=g.k_Q, k_yaw=g.k_yaw,
+            disturbance_observer_hz=g.disturbance_observer_hz)
     else:
         gains = CooperativeGains(k_x=g.k_x, k_v=g.k_v, k_q=g.k_q, k_w=g.k_w, k_Q=g.k_Q,
                                  k_yaw=g.k_yaw, inner_weight=g.inner_weight)
