@@ -124,6 +124,8 @@ def configure_fly(p: argparse.ArgumentParser) -> None:
                         "connect to PX4's offboard ports (docs/px4.md)")
     p.add_argument("--px4-build", type=Path, metavar="DIR",
                    help="with --px4: PX4's build folder (default $COOPLIFT_PX4_BUILD)")
+    p.add_argument("--px4-imu", choices=("clean", "sih"), default="clean",
+                   help="with --px4: the IMU noise sent to PX4 (cooplift bridge --px4-imu)")
     g = p.add_argument_group("link faults on every vehicle link of the embedded bridge "
                              "(override the mission's faults; docs/reliability.md)")
     g.add_argument("--link-loss", type=_probability, metavar="P",
@@ -225,7 +227,7 @@ def _fly_px4(args: argparse.Namespace, spec: MissionSpec) -> int:
     out = args.out if args.out is not None else Path("runs") / f"{spec.name}-px4-{stamp}"
     out.mkdir(parents=True, exist_ok=True)
     truth = out / "truth.csv"
-    bridge_args = ["--px4", "--truth", str(truth)]
+    bridge_args = ["--px4", "--truth", str(truth), "--px4-imu", args.px4_imu]
     if args.px4_build is not None:
         bridge_args += ["--px4-build", str(args.px4_build)]
     try:
@@ -279,6 +281,9 @@ def configure_bridge(p: argparse.ArgumentParser) -> None:
                      help="stop after S simulated seconds (default: at Ctrl-C)")
     px4.add_argument("--truth", type=Path, metavar="CSV",
                      help="write the vehicles' true positions (50 Hz, simulated time)")
+    px4.add_argument("--px4-imu", choices=("clean", "sih"), default="clean",
+                     help="IMU noise sent to PX4: a good IMU's (default) or PX4 SIH's "
+                          "vibration-like levels while thrusting")
 
 
 def run_bridge(args: argparse.Namespace) -> int:
@@ -299,7 +304,7 @@ def run_bridge(args: argparse.Namespace) -> int:
         return run_px4_bridge(spec, fv, Px4Options(
             build=args.px4_build, attach=args.px4_attach, speed=args.speed,
             duration_s=args.duration, truth=args.truth,
-            exit_with_parent=args.exit_with_parent), _ports(args))
+            exit_with_parent=args.exit_with_parent, imu=args.px4_imu), _ports(args))
     # compile before the ports are bound and the clock runs (the endpoints line, which
     # a parent process waits for, comes only once the bridge can step at full speed)
     prepare(f"of {spec.name}'s simulator",

@@ -40,6 +40,7 @@ class Px4Options:
     duration_s: float | None = None  # stop after this much simulated time (None: Ctrl-C)
     truth: Path | None = None  # the vehicles' true states, CSV, for the estimate's error
     exit_with_parent: bool = False  # stop when the process that started this one exits
+    imu: str = "clean"  # "clean" (a good IMU) or "sih" (PX4 SIH's vibration-like noise)
 
 
 def describe(n: int, port_base: int) -> str:
@@ -55,6 +56,7 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
     """Start (or attach to) the instances, step them until Ctrl-C; the exit code."""
     from sim_bridge.physics import ground_state
     from sim_bridge.px4.loop import HilConfig, Px4InTheLoop
+    from sim_bridge.px4.sensors import SensorConfig
     from sim_bridge.px4.sitl import Px4Instance, airframe_params, build_folder
 
     from .fly_cli import EXIT_INVALID, EXIT_LINK, EXIT_OK, fail
@@ -73,7 +75,8 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
     mocap = bridge_setup(spec, fv, ports)[0].mocap
     # compiled before PX4 starts: a lockstep PX4 waits, a ground station would not
     prepare(f"of {spec.name}'s simulator", [lambda: warm_plant(physics, fv.rate_loops, state)])
-    cfg = HilConfig(speed=options.speed, seed=spec.simulation.seed)
+    sensors = SensorConfig.sih() if options.imu == "sih" else SensorConfig()
+    cfg = HilConfig(speed=options.speed, seed=spec.simulation.seed, sensors=sensors)
     try:
         loop = Px4InTheLoop(physics, fv.rate_loops, state, cfg, mocap)
     except OSError as exc:

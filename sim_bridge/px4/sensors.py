@@ -10,8 +10,9 @@ The field and the place are those of the recorded session (lat 40.0, lon -74.3:
 PX4's own magnetic model there, declination -11.95 deg, inclination 65.12 deg,
 0.506 G), so PX4's check of the field against its model passes. Positions are
 NED about the home point on a flat Earth (the missions span metres). Noise is
-seeded, at the levels of a good IMU at rest (PX4 SIH adds far larger,
-vibration-like accelerometer noise while the rotors turn: 0.5-1.7 m/s^2).
+seeded, by default at the levels of a good IMU; ``SensorConfig.sih()`` gives PX4
+SIH's far larger, vibration-like levels while the rotors turn (with them the real
+firmware on our physics flies as it does on SIH: docs/px4.md).
 """
 
 from __future__ import annotations
@@ -45,11 +46,22 @@ class SensorConfig:
     mag_strength_gauss: float = 0.506
     accel_noise: tuple[float, float, float] = (0.05, 0.05, 0.05)  # m/s^2
     gyro_noise: tuple[float, float, float] = (0.005, 0.005, 0.005)  # rad/s
+    # while the rotors thrust (None: as at rest); PX4 SIH's vibration-like levels: sih()
+    accel_noise_thrusting: tuple[float, float, float] | None = None
+    gyro_noise_thrusting: tuple[float, float, float] | None = None
     mag_noise_gauss: float = 0.002
     baro_noise_hpa: float = 0.01
     gps_noise_m: float = 0.0
     gps_rate_hz: float = 10.0
     temperature_c: float = 15.0
+
+    @classmethod
+    def sih(cls) -> SensorConfig:
+        """PX4 SIH's IMU noise (``simulator_sih/sih.cpp``): accelerometer 0.1 and gyro
+        0.01 at rest, (0.5, 1.7, 1.4) m/s^2 and (0.14, 0.07, 0.03) rad/s while thrusting."""
+        return cls(accel_noise=(0.1, 0.1, 0.1), gyro_noise=(0.01, 0.01, 0.01),
+                   accel_noise_thrusting=(0.5, 1.7, 1.4),
+                   gyro_noise_thrusting=(0.14, 0.07, 0.03))
 
     def field_ned(self) -> np.ndarray:
         d = math.radians(self.mag_declination_deg)
@@ -79,8 +91,12 @@ class Sensors:
     def hil_sensor(self, t_us: int, s: VehicleSample) -> MAVLinkMessage:
         cfg = self.cfg
         R = quat_to_matrix(s.quat)
-        acc = s.specific_force + self.rng.normal(0.0, cfg.accel_noise)
-        gyro = s.omega + self.rng.normal(0.0, cfg.gyro_noise)
+        an, gn = cfg.accel_noise, cfg.gyro_noise
+        if float(np.sum(s.motor_thrust)) > 0.0:
+            an = cfg.accel_noise_thrusting or an
+            gn = cfg.gyro_noise_thrusting or gn
+        acc = s.specific_force + self.rng.normal(0.0, an)
+        gyro = s.omega + self.rng.normal(0.0, gn)
         mag = R.T @ self._field + self.rng.normal(0.0, cfg.mag_noise_gauss, 3)
         alt = cfg.home_alt_m - float(s.position[2])
         pressure = isa_pressure_hpa(alt) + float(self.rng.normal(0.0, cfg.baro_noise_hpa))

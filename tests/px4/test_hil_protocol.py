@@ -152,3 +152,23 @@ def test_airframe_params_state_the_plants_geometry_and_hover() -> None:
     q = airframe_params(physics.quads[0], physics.gravity, RateLoopParams(thr_mdl_fac=0.5))
     u = q["MPC_THR_HOVER"]
     assert 0.5 * u * u + 0.5 * u == pytest.approx(1.5 * physics.gravity / 32.0, rel=1e-6)
+
+
+def test_sih_imu_noise_is_vibration_like_only_while_the_rotors_thrust() -> None:
+    from sim_bridge.autopilot.vehicle import VehicleSample
+    from sim_bridge.px4.sensors import SensorConfig, Sensors
+
+    def spread(motors: float) -> tuple[np.ndarray, np.ndarray]:
+        sensors = Sensors(SensorConfig.sih(), np.random.default_rng(1))
+        s = VehicleSample(np.zeros(3), np.zeros(3), np.array([1.0, 0, 0, 0]), np.zeros(3),
+                          np.array([0.0, 0.0, -9.81]), np.full(4, motors))
+        msgs = [sensors.hil_sensor(4000 * (k + 1), s) for k in range(4000)]
+        acc = np.array([(m.xacc, m.yacc, m.zacc) for m in msgs])
+        gyro = np.array([(m.xgyro, m.ygyro, m.zgyro) for m in msgs])
+        return acc.std(axis=0), gyro.std(axis=0)
+
+    acc, gyro = spread(0.0)  # at rest PX4's preflight checks must pass
+    assert np.allclose(acc, 0.1, rtol=0.1) and np.allclose(gyro, 0.01, rtol=0.1)
+    acc, gyro = spread(3.0)
+    assert np.allclose(acc, (0.5, 1.7, 1.4), rtol=0.1)
+    assert np.allclose(gyro, (0.14, 0.07, 0.03), rtol=0.1)
