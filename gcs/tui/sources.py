@@ -20,6 +20,7 @@ from gcs.runner.clock import Clock
 from .followers import CsvFollower, JsonlFollower, TlogFollower, TlogRecord
 from .model import RunModel, event_time, shown_column
 from .process import EXIT_MEANING, FlightProcess
+from .tails import LineTail
 
 TIMESERIES, EVENTS, TLOG, METRICS = "timeseries.csv", "events.jsonl", "flight.tlog", "metrics.json"
 RUN_FILES = (TIMESERIES, EVENTS, TLOG, METRICS)
@@ -59,6 +60,9 @@ def plot_files(run_dir: Path) -> list[Path]:
     return sorted(run_dir.glob("*.png")) if run_dir.is_dir() else []
 
 
+PROGRESS_PREFIXES = ("cooplift: compiling", "cooplift: kernels")
+
+
 class LiveSource:
     """Follows a running flight; ``poll()`` returns True when something changed."""
 
@@ -72,6 +76,9 @@ class LiveSource:
         self._csv = CsvFollower(out / TIMESERIES, shown_column)
         self._events = JsonlFollower(out / EVENTS)
         self._tlog = TlogFollower(out / TLOG)
+        # the child's own progress lines before its links open (compiling the kernels on
+        # a first run): shown in the event log, not only after a failure
+        self._stderr = LineTail(process.stderr_path)
         self.finished = False
 
     def now(self) -> float:
@@ -88,6 +95,10 @@ class LiveSource:
         for rec in self._tlog.poll():
             self.model.add_record(rec)
             changed = True
+        for line in self._stderr.lines():
+            if line.startswith(PROGRESS_PREFIXES):
+                self.model.log(line.strip())
+                changed = True
         return changed
 
     def poll(self) -> bool:

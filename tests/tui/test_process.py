@@ -137,3 +137,30 @@ def test_a_finished_flight_may_write_its_outputs_quietly(tmp_path: Path) -> None
     proc.poll()
     assert proc.signals_sent == ["SIGINT", "SIGINT"]
     proc.kill()
+
+
+def test_a_first_run_says_it_is_compiling_while_it_does(tmp_path: Path, monkeypatch) -> None:
+    """The launcher's event log shows the child's compile line while the child compiles
+    (a fresh clone's first `s`/`f` is tens of seconds of it), not only after a failure."""
+    from gcs.tui.model import RunModel
+    from gcs.tui.sources import LiveSource
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "empty-cache"))
+    mission = Path(__file__).resolve().parents[2] / "mission_configs" / "free-flying-quad.yaml"
+    proc = FlightProcess(RunRequest("sim", mission, tmp_path / "out"))
+    proc.start()
+    source = LiveSource(RunModel(1, 20.0, ["quad1"], 255), proc)
+    seen: list[str] = []
+    try:
+        def compiling_shown() -> bool:
+            source.poll()
+            seen.extend(source.model.take_new_events())
+            return any("compiling the Numba kernels" in line for line in seen)
+
+        _wait(compiling_shown, 120.0)
+        assert proc.poll() is None  # shown while the child is still at it
+        _wait(lambda: source.poll() or source.finished, 300.0)
+    finally:
+        proc.kill()
+    seen.extend(source.model.take_new_events())
+    assert any("kernels of free-flying-quad ready" in line for line in seen), seen
