@@ -44,7 +44,7 @@ def _tau_k(k: int, q: np.ndarray, qd: np.ndarray, wd: np.ndarray, eq: np.ndarray
     tmp2 = np.empty(3)
     cross_k(qd, qd[1:], k + 1, wd[k + 1])  # w_d = q_d x q_d' (its rows 0..k+1)
     if k == 0:
-        cross_k(qd, qd[1:], np.int64(0), wd[0])
+        cross_k(qd, qd[1:], 0, wd[0])
     cross_k(wd, q, k, tmp)
     for m in range(3):
         eq[k, m] = q[k, m] - qd[k, m]
@@ -78,10 +78,6 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     diag (DIAG_WIDTH,): D_VLOAD, D_VCABLE the load and cable Lyapunov values, D_FZ the
     vertical part of sum_i T_id q_id, D_FINITE 1.0 if every f_i is finite.
     """
-    # typed order numbers: a literal int argument would compile a specialization of
-    # each callee of its own (Numba types constants as literals), seconds on a first run
-    ZERO = np.int64(0)
-    ONE = np.int64(1)
     n = q_meas.shape[0]
     m_l, g, k_x, k_v, k_q, k_w = scal[0], scal[1], scal[2], scal[3], scal[4], scal[5]
     mQ, l, cb, sb, ca, sa, c = cons[0], cons[1], cons[2], cons[3], cons[4], cons[5], cons[6]
@@ -112,7 +108,7 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
         for m in range(3):
             q[i, 0, m] = q_meas[i, m]
             q[i, 1, m] = dq_meas[i, m]
-        p[i, 0] = dot_k(q[i, 1:], q[i, 1:], ZERO)
+        p[i, 0] = dot_k(q[i, 1:], q[i, 1:], 0)
     kmax = 3 if (analytic and need_fdot) else (2 if analytic else 0)
     for k in range(kmax + 1):
         for m in range(3):
@@ -127,12 +123,12 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
                         qd_out[i, r, m] = qd_ext[i, r, m]
         if k == kmax and not analytic or k == 2:
             for i in range(n):  # tau^(0) -> q_i'' (model 3 with tensions T*)
-                _tau_k(ZERO, q[i], qd_out[i], wd[i], eq[i], ew[i], inner[i], sdot[i], tau[i],
+                _tau_k(0, q[i], qd_out[i], wd[i], eq[i], ew[i], inner[i], sdot[i], tau[i],
                        k_q, k_w)
-                scale_k(p[i], q[i], ZERO, tmp)
+                scale_k(p[i], q[i], 0, tmp)
                 for m in range(3):
                     q[i, 2, m] = tau[i, 0, m] - tmp[m]
-                p[i, 1] = dot_k(q[i, 1:], q[i, 1:], ONE)
+                p[i, 1] = dot_k(q[i, 1:], q[i, 1:], 1)
         if k <= 2:
             for m in range(3):
                 xl[k + 2, m] = g if (k == 0 and m == 2) else 0.0
@@ -143,16 +139,16 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
                     xl[k + 2, m] -= tmp[m] / m_l
         if k == 3:
             for i in range(n):  # tau^(1) -> q_i'''
-                _tau_k(ONE, q[i], qd_out[i], wd[i], eq[i], ew[i], inner[i], sdot[i], tau[i],
+                _tau_k(1, q[i], qd_out[i], wd[i], eq[i], ew[i], inner[i], sdot[i], tau[i],
                        k_q, k_w)
-                scale_k(p[i], q[i], ONE, tmp)
+                scale_k(p[i], q[i], 1, tmp)
                 for m in range(3):
                     q[i, 3, m] = tau[i, 1, m] - tmp[m]
     if not analytic:  # a_l with the tensions of (8) at order 0
         for m in range(3):
             xl[2, m] = g if m == 2 else 0.0
         for i in range(n):
-            Ts[i, 0] = dot_k(q[i], td[i], ZERO)
+            Ts[i, 0] = dot_k(q[i], td[i], 0)
             for m in range(3):
                 xl[2, m] -= Ts[i, 0] * q[i, 0, m] / m_l
     vc = 0.0
@@ -162,13 +158,13 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
                 + mQ[i] * ((g if m == 2 else 0.0) - xl[2, m])
             ew_out[i, m] = ew[i, 0, m]
         if kmax == 3:
-            scale_k(Ts[i], q[i], ONE, tmp)
+            scale_k(Ts[i], q[i], 1, tmp)
             for m in range(3):
                 f_out[i, 1, m] = tmp[m] - mQ[i] * xl[3, m] + mQ[i] * l[i] * q[i, 3, m]
         else:
             for m in range(3):
                 f_out[i, 1, m] = 0.0
-        vc += 0.5 * k_q * dot_k(eq[i], eq[i], ZERO) + 0.5 * dot_k(ew[i], ew[i], ZERO)
+        vc += 0.5 * k_q * dot_k(eq[i], eq[i], 0) + 0.5 * dot_k(ew[i], ew[i], 0)
     ex = X[0] - x_l
     ev = X[1] - v_l
     diag[D_VLOAD] = 0.5 * (k_x * (ex[0] ** 2 + ex[1] ** 2 + ex[2] ** 2)

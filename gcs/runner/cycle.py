@@ -119,7 +119,7 @@ def _nominal_positions(X: np.ndarray, m_l: float, g: float, l: np.ndarray, cb: n
     F[0, 2] += m_l * g
     qd = np.zeros((n, 1, 3))
     cable_targets_k(F, np.zeros(1), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(1),
-                    np.zeros((1, 3)), np.zeros((1, 3)), np.int64(0), cb, sb, ca, sa, c, qd,
+                    np.zeros((1, 3)), np.zeros((1, 3)), 0, cb, sb, ca, sa, c, qd,
                     np.zeros((n, 1)), np.zeros((n, 1, 3)))
     for i in range(n):
         for m in range(3):
