@@ -128,3 +128,35 @@ def test_px4s_own_sih_vehicle_flies_the_shipped_mission_from_the_ground(tmp_path
     # SIH's 1 N s/m drag against a PD loop: tens of centimetres (issue: the controller
     # in the world); bounded, not yet small
     assert m["mean_load_error_m"] < 1.0
+
+
+def test_offboard_loss_on_real_px4_is_px4s_failsafe_then_the_abort(tmp_path) -> None:
+    """The ground station stops streaming setpoints in flight: PX4's own failsafe takes
+    the vehicle out of OFFBOARD (COM_OF_LOSS_T), the link monitor sees it leave, and
+    the abort commands PX4 into AUTO.LOITER, then AUTO.LAND."""
+    from gcs.mission import load_mission
+    from gcs.runner.fly import FlyOptions, fly
+    from gcs.runner.fly_setup import fly_views
+
+    spec = load_mission(MISSION)
+    bridge = _bridge(75.0)
+    stopped: list[float] = []
+
+    def stop_streaming(runner) -> None:
+        if not stopped and runner.t_engage is not None and runner.tau >= 12.0:
+            stopped.append(runner.tau)
+            runner.link.send_rates_thrust = lambda *_a, **_k: False
+
+    try:
+        out = fly(spec, fly_views(spec), FlyOptions(
+            out_dir=tmp_path, connect=["udpin://0.0.0.0:14540"], plots=False,
+            on_cycle=stop_streaming))
+    finally:
+        bridge.send_signal(signal.SIGINT)
+        bridge.communicate(timeout=30)
+    r = out.result
+    assert stopped and r.exit_code == 1 and not r.completed
+    assert "quad1: left OFFBOARD" in r.abort_reason, r.abort_reason
+    results = out.events.of_kind("abort_result")
+    assert [e["command"] for e in results] == ["AUTO.LOITER", "AUTO.LAND"], results
+    assert all("accepted" in x for e in results for x in e["results"]), results
