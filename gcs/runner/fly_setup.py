@@ -55,6 +55,13 @@ class FlyViews:
     flat_model: Any = None  # the controller's flat model: nominal vehicle references logged
 
 
+def ground_start(spec: MissionSpec, physics: PhysicsParams) -> Any:
+    """The mission's vehicles at rest on the ground below their airborne start."""
+    x = np.array(views.initial_state(spec, physics).x_quads, dtype=float)
+    x[:, 2] = 0.0
+    return ground_state(physics, x, np.array([v.yaw for v in spec.vehicles]))
+
+
 def fly_views(spec: MissionSpec) -> FlyViews:
     """ValueError (one line) for a mission ``fly`` cannot run."""
     if spec.controller.kind == IDEAL_THRUST_KIND:
@@ -62,14 +69,8 @@ def fly_views(spec: MissionSpec) -> FlyViews:
                          "directly; only 'cooplift sim' can run it")
     report = preflight(spec)
     physics = views.physics_params(spec)
-    if spec.initial.ground_start:
-        start = views.initial_state(spec, physics)
-        x = np.array(start.x_quads, dtype=float)
-        x[:, 2] = 0.0  # on the ground below the airborne start
-        yaw = np.array([v.yaw for v in spec.vehicles])
-        state = ground_state(physics, x, yaw)
-    else:
-        state = views.initial_state(spec, physics)
+    state = (ground_start(spec, physics) if spec.initial.ground_start
+             else views.initial_state(spec, physics))
     return FlyViews(
         controller_config=views.controller_config(spec), trajectory=views.trajectory(spec),
         thrust_models=views.thrust_models(spec), limits=views.safety_limits(spec),

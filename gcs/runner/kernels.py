@@ -40,7 +40,6 @@ class CompileCount:
     """Numba compilations seen inside ``counting_compiles`` (cache loads are not)."""
 
     functions: int = 0
-    seconds: float = 0.0  # compiling
     wall_s: float = 0.0  # the whole preparation (compiling and loading), set by ``prepare``
 
 
@@ -48,21 +47,14 @@ class _CompileListener(event.Listener):
     def __init__(self, count: CompileCount, on_first: Callable[[], None] | None) -> None:
         self.count = count
         self.on_first = on_first
-        self._depth = 0
-        self._start = 0.0
 
     def on_start(self, ev: event.Event) -> None:
-        if self.count.functions == 0 and self._depth == 0 and self.on_first is not None:
+        if self.count.functions == 0 and self.on_first is not None:
             self.on_first()
-        if self._depth == 0:
-            self._start = time.perf_counter()
-        self._depth += 1
         self.count.functions += 1
 
     def on_end(self, ev: event.Event) -> None:
-        self._depth -= 1
-        if self._depth == 0:
-            self.count.seconds += time.perf_counter() - self._start
+        return None
 
 
 @contextmanager

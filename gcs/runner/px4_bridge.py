@@ -18,11 +18,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from gcs.mission import MissionSpec
 
-from .fly_setup import FlyViews, Ports, bridge_setup
+from .fly_setup import FlyViews, Ports, bridge_setup, ground_start
 from .kernels import prepare, warm_plant
 
 PX4_OFFBOARD_PORT, PX4_GCS_PORT = 14580, 14540  # PX4 binds 14580 + i, sends to 14540 + i
@@ -54,7 +52,6 @@ def describe(n: int, port_base: int) -> str:
 
 def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: Ports) -> int:
     """Start (or attach to) the instances, step them until Ctrl-C; the exit code."""
-    from sim_bridge.physics import ground_state
     from sim_bridge.px4.loop import HilConfig, Px4InTheLoop
     from sim_bridge.px4.sensors import SensorConfig
     from sim_bridge.px4.sitl import Px4Instance, airframe_params, build_folder
@@ -69,9 +66,7 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
     except ValueError as exc:
         return fail(exc, EXIT_INVALID)
     physics = fv.physics
-    start = np.array(fv.initial_state.x_quads, dtype=float)
-    start[:, 2] = 0.0  # PX4 boots on the ground, below its mission start
-    state = ground_state(physics, start, np.array([v.yaw for v in spec.vehicles]))
+    state = ground_start(spec, physics)  # PX4 boots on the ground, below its mission start
     mocap = bridge_setup(spec, fv, ports)[0].mocap
     # compiled before PX4 starts: a lockstep PX4 waits, a ground station would not
     prepare(f"of {spec.name}'s simulator", [lambda: warm_plant(physics, fv.rate_loops, state)])

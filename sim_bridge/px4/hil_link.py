@@ -12,14 +12,9 @@ from __future__ import annotations
 import select
 import socket
 
-from ..autopilot.mavlink_io import MAVLinkMessage, mavlink
+from ..autopilot.mavlink_io import MAVLinkMessage, _NullFile, mavlink
 
 SIM_SYSID, SIM_COMPID = 255, 0  # what RotorPy's backend uses; PX4 does not filter
-
-
-class _NullFile:
-    def write(self, _data: bytes) -> None:
-        return None
 
 
 class HilLink:
