@@ -163,9 +163,7 @@ def _ms(value: float | None) -> float | None:
 
 
 def run_fly(args: argparse.Namespace) -> int:
-    from .fly import FlyOptions, fly
     from .fly_setup import fly_views
-    from .fly_ui import ProgressBar, print_summary
 
     try:
         spec = load_mission(args.mission)
@@ -177,10 +175,9 @@ def run_fly(args: argparse.Namespace) -> int:
     except (MissionError, ValueError, OSError) as exc:
         return _fail(exc, EXIT_INVALID)
     if args.px4:
-        return _fly_px4(args, spec)
+        return _fly_px4(args, spec, fv, link_faults)
     # the mission's own connection strings unless the command line gives some
     connect = args.connect or list(spec.connections.vehicles) or None
-    tracker = args.tracker or spec.connections.load_tracker
     if connect and len(connect) != spec.n:
         return _fail(f"--connect: {args.mission} has {spec.n} vehicles, got "
                      f"{len(connect)} connection strings", EXIT_INVALID)
@@ -189,6 +186,16 @@ def run_fly(args: argparse.Namespace) -> int:
                      EXIT_INVALID)
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     out = args.out if args.out is not None else Path("runs") / f"{spec.name}-{stamp}"
+    return _fly_and_report(args, spec, fv, link_faults, connect, out)
+
+
+def _fly_and_report(args: argparse.Namespace, spec: MissionSpec, fv: object,
+                    link_faults: object, connect: list[str] | None, out: Path) -> int:
+    """Fly with the parsed options, print the summary, and return the exit code."""
+    from .fly import FlyOptions, fly
+    from .fly_ui import ProgressBar, print_summary
+
+    tracker = args.tracker or spec.connections.load_tracker
     bar = ProgressBar(not args.quiet, "fly")
     options = FlyOptions(out_dir=out, connect=connect, tracker=tracker,
                          realtime=args.realtime, ports=_ports(args), plots=not args.no_plots,
@@ -212,7 +219,8 @@ def run_fly(args: argparse.Namespace) -> int:
     return r.exit_code
 
 
-def _fly_px4(args: argparse.Namespace, spec: MissionSpec) -> int:
+def _fly_px4(args: argparse.Namespace, spec: MissionSpec, fv: object,
+             link_faults: object) -> int:
     """``fly --px4``: the PX4 bridge as a child process, then ``fly --connect`` to PX4's
     offboard ports; PX4's estimate against the simulator's truth into metrics.json."""
     from .fly import BridgeProcess
@@ -235,11 +243,9 @@ def _fly_px4(args: argparse.Namespace, spec: MissionSpec) -> int:
     except OSError as exc:
         tail = (out / "bridge.log").read_text(errors="replace").strip().splitlines()[-1:]
         return _fail(f"--px4: {exc}{': ' + tail[0] if tail else ''}", EXIT_LINK)
-    args.connect = [f"udpin://0.0.0.0:{PX4_GCS_PORT + i}" for i in range(spec.n)]
-    args.out = out
-    args.px4 = False
+    connect = [f"udpin://0.0.0.0:{PX4_GCS_PORT + i}" for i in range(spec.n)]
     try:
-        code = run_fly(args)
+        code = _fly_and_report(args, spec, fv, link_faults, connect, out)
     finally:
         try:
             bridge.stop()
