@@ -135,10 +135,11 @@ class CommandQueue:
         self._send = send
         self._queue: deque[PendingCommand] = deque()
         self._active: PendingCommand | None = None
-        # duplicate ACKs follow within milliseconds of wall time whatever the link clock
-        # does (a lockstep clock may stand still), so the guard is timed on the wall
+        # Timed on the link's clock, so that a lockstep run takes the same steps whatever
+        # the machine's speed; on the wall only while that clock stands still (a blocking
+        # helper waiting in lockstep, where duplicates still follow within milliseconds).
         self._wall = wall
-        self._last_done: dict[int, float] = {}
+        self._last_done: dict[int, tuple[float, float]] = {}  # command -> (link, wall)
         self.stray_acks = 0
 
     def submit(self, now: float, command: int, target_system: int, target_component: int,
@@ -168,7 +169,7 @@ class CommandQueue:
                                   now - start, tuple(pc.texts), pc.progress,
                                   self._t.report_severity_max)
         pc.state = _State.DONE
-        self._last_done[pc.command] = self._wall.now()
+        self._last_done[pc.command] = (now, self._wall.now())
         if pc is self._active:
             self._active = None
 
@@ -183,12 +184,18 @@ class CommandQueue:
             nxt = self._queue[0]
             last = self._last_done.get(nxt.command)
             # a duplicate ACK of the previous identical command must not answer this one
-            if last is not None and self._wall.now() < last + self._t.ack_dedupe_s:
+            if last is not None and not self._dedupe_over(last, now):
                 return
             self._queue.popleft()
             self._active = nxt
             nxt.state = _State.SENT
             self._transmit(nxt, now)
+
+    def _dedupe_over(self, done_at: tuple[float, float], now: float) -> bool:
+        link_t, wall_t = done_at
+        if now > link_t:
+            return now >= link_t + self._t.ack_dedupe_s
+        return self._wall.now() >= wall_t + self._t.ack_dedupe_s
 
     def on_ack(self, msg: MAVLinkMessage, now: float) -> None:
         pc = self._active
@@ -207,8 +214,7 @@ class CommandQueue:
             return
         pc.ack_result = msg.result
         if msg.result == mavlink.MAV_RESULT_ACCEPTED or self._t.statustext_grace_s <= 0.0:
-            self._finish(pc, now)
-            self.tick(now)
+            self._finish(pc, now)  # the next queued command goes out at the next tick
         else:
             pc.state = _State.GRACE
             pc.deadline = now + self._t.statustext_grace_s

@@ -117,17 +117,29 @@ class GroundLink:
         self.close()
 
     # -- pumping ----------------------------------------------------------------
-    def poll(self) -> int:
-        """Read and route everything pending, send due heartbeats, advance commands.
-        Never blocks. Returns the number of frames received."""
+    def receive(self) -> int:
+        """Read and route everything pending, sending nothing. Never blocks. Returns the
+        number of frames received. A lockstep wait uses this alone, so that whatever the
+        link sends goes out at the start of a cycle, before the step's tick: the bridge
+        then sees the same frames in the same step whatever the machine's speed."""
         now = self.clock.now()
         n = 0
         for ch in self.channels.values():
             n += ch.poll(lambda m, _p, ch=ch: self._dispatch(ch, m, now))
+        return n
+
+    def send_due(self) -> None:
+        """Send due heartbeats and advance the commands (retries, the next queued one)."""
+        now = self.clock.now()
         if now >= self._next_heartbeat:
             self._send_heartbeats(now)
         for v in self.vehicles:
             v.tick(now)
+
+    def poll(self) -> int:
+        """``receive``, then ``send_due``. Never blocks. Returns the frames received."""
+        n = self.receive()
+        self.send_due()
         return n
 
     def wait_readable(self, timeout_s: float) -> bool:

@@ -179,6 +179,7 @@ class LockstepPacer:
             self.own.cycle_ends()
 
     def _step(self, link: GroundLink, ticked: set[int], start: float) -> None:
+        link.send_due()  # heartbeats and commands before the ticks, none mid-step
         for i in range(len(link.vehicles)):
             if i not in ticked:
                 self.tick(link, i)
@@ -190,7 +191,7 @@ class LockstepPacer:
         expect = {i for i in range(len(link.vehicles)) if i not in self._silent}
         first: float | None = None
         while True:
-            link.poll()
+            link.receive()  # nothing sent mid-step (GroundLink.receive)
             now = self.wall.now()
             fresh = {i for i, m in self._markers.items() if m > self._last_marker_ms}
             if fresh and first is None:

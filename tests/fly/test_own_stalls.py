@@ -7,7 +7,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import pytest
 from conftest import MISSIONS, fly_mission
 
 from gcs.link import Measurements
@@ -81,11 +80,10 @@ def test_a_short_stall_in_lockstep_is_noted_and_the_flight_completes(tmp_path) -
     assert done and out.result.completed, out.result.abort_reason
     stalls = out.events.of_kind("ground_station_stall")
     assert len(stalls) == 1 and 1.4 < stalls[0]["wall_s"] < 3.0
-    # lockstep: a stall below the bridge's patience changes nothing of the flight (a
-    # clean clone once differed in the last bit of the error: round-off, not the stall)
+    # lockstep: a stall below the bridge's patience changes nothing of the flight, to
+    # the last bit (tests/fly/test_lockstep_determinism.py)
     calm = fly_mission(MISSIONS / "paper-circle.yaml", tmp_path / "calm", duration_s=3.0)
-    assert out.metrics["final_load_error_m"] == pytest.approx(
-        calm.metrics["final_load_error_m"], rel=1e-12)
+    assert out.metrics["final_load_error_m"] == calm.metrics["final_load_error_m"]
 
 
 def test_a_stall_past_the_bridges_patience_names_the_ground_station(tmp_path) -> None:
