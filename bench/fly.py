@@ -26,9 +26,9 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from gcs.app.fly import FlyOptions, fly  # noqa: E402
+from gcs.app.fly_setup import Ports, fly_views  # noqa: E402
 from gcs.mission import load_mission, with_overrides  # noqa: E402
-from gcs.runner.fly import FlyOptions, fly  # noqa: E402
-from gcs.runner.fly_setup import Ports, fly_views  # noqa: E402
 
 MISSION = ROOT / "mission_configs" / "paper-circle.yaml"
 PORTS = Ports(vehicle_base=36580, gcs_base=36540, mocap=36600)

@@ -46,7 +46,7 @@ NO_SLACK_LENGTH = (
     "def _init_off(self, settings, events):\n"
     "    _init(self, dataclasses.replace(settings, slack_length_ratio=0.0), events)\n"
     "m.FlyMonitor.__init__ = _init_off\n"
-    "from gcs.cli import main\n"
+    "from gcs.app.cli import main\n"
     "sys.exit(main(sys.argv[1:]))\n")
 
 

@@ -21,11 +21,9 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from gcs.control import make_controller  # noqa: E402
-from gcs.mission import load_mission, views  # noqa: E402
+from gcs.app.simulate import build_sim_views, simulate  # noqa: E402
+from gcs.mission import load_mission  # noqa: E402
 from gcs.mission.loader import validate_mission  # noqa: E402
-from gcs.mission.preflight import flat_model  # noqa: E402
-from gcs.runner.simulate import SimViews, simulate  # noqa: E402
 
 
 def _spec(name: str, changes: dict[str, Any] | None = None):
@@ -50,15 +48,7 @@ def _spec(name: str, changes: dict[str, Any] | None = None):
 
 def run(name: str, changes: dict[str, Any] | None = None) -> dict[str, Any]:
     spec = _spec(name, changes)
-    physics = views.physics_params(spec)
-    sv = SimViews(physics=physics, rate_loops=views.rate_loop_params(spec),
-                  initial_state=views.initial_state(spec, physics),
-                  controller=make_controller(views.controller_config(spec),
-                                             views.trajectory(spec)),
-                  trajectory=views.trajectory(spec), thrust_models=views.thrust_models(spec),
-                  limits=views.safety_limits(spec), response=views.response_model(spec),
-                  flat_model=None if spec.load is None else flat_model(spec, believed=True))
-    return simulate(spec, sv, None, plots=False).metrics
+    return simulate(spec, build_sim_views(spec), None, plots=False).metrics
 
 
 def speed(repeat: int) -> None:

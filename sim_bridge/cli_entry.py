@@ -1,6 +1,6 @@
 """``cooplift bridge MISSION [--realtime|--lockstep]``: the bridge half of the command.
 
-``gcs/cli.py`` reads the mission, builds the bridge's configuration, physics,
+``gcs/app/cli.py`` reads the mission, builds the bridge's configuration, physics,
 rate loops and initial state, and calls ``bridge_command``. Exit codes: 0 when
 stopped by Ctrl-C or SIGTERM, 3 when a UDP port cannot be bound.
 """

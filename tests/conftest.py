@@ -22,7 +22,7 @@ WARM_UP_MISSIONS = ("paper-circle.yaml", "paper-circle-ideal-thrust.yaml",
 
 
 def pytest_sessionstart(session) -> None:
-    from gcs.cli import main
+    from gcs.app.cli import main
 
     start = time.perf_counter()
     print("compiling the Numba kernels (cached after the first run) ...", end="",

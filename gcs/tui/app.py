@@ -63,12 +63,6 @@ class TuiSettings:
     replay_pace: ReplaySettings = field(default_factory=ReplaySettings)
 
 
-def available_commands() -> set[str]:
-    from gcs.cli import COMMANDS
-
-    return {c.name for c in COMMANDS}
-
-
 class CoopliftApp(App):
     TITLE = "cooplift"
     CSS = CSS
@@ -187,10 +181,6 @@ class CoopliftApp(App):
         if not entry.startable:
             self.notify(entry.why_not_startable(), title="cannot start", severity="error",
                         timeout=8)
-            return
-        if mode in ("fly", "connect") and "fly" not in available_commands():
-            self.notify("this build has no 'cooplift fly' yet", title="cannot start",
-                        severity="error")
             return
         if mode == "sim":
             self.launch(entry, "sim", ())

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from gcs.cli import main
+from gcs.app.cli import main
 from gcs.runner.metrics import METRIC_KEYS
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -7,7 +7,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 FORBIDDEN = ("sim_bridge", "pymavlink", "mavsdk", "gcs.link", "gcs.runner", "gcs.tui",
-             "gcs.mission", "gcs.cli", "socket", "asyncio", "time", "rich", "textual")
+             "gcs.mission", "gcs.app.cli", "socket", "asyncio", "time", "rich", "textual")
 FILES = sorted(p for pkg in ("control", "flatness", "trajectory")
                for p in (ROOT / "gcs" / pkg).glob("*.py"))
 

@@ -13,9 +13,9 @@ from pathlib import Path
 import pytest
 import yaml
 
+from gcs.app.fly import FlyOptions, FlyOutcome, fly
+from gcs.app.fly_setup import Ports, fly_views
 from gcs.mission import load_mission, with_overrides
-from gcs.runner.fly import FlyOptions, FlyOutcome, fly
-from gcs.runner.fly_setup import Ports, fly_views
 
 ROOT = Path(__file__).resolve().parents[2]
 MISSIONS = ROOT / "mission_configs"

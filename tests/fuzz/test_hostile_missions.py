@@ -5,7 +5,7 @@ a few things that are not files at all are rejected by ``cooplift check`` with e
 code 2 and exactly one printable line on stderr naming the file and the key path (or
 the YAML line), without a traceback and without blowing memory.
 
-Most cases run in-process through ``gcs.cli.main`` (fast); a handful run the real
+Most cases run in-process through ``gcs.app.cli.main`` (fast); a handful run the real
 program in a subprocess. ``make_corpus.py`` in the corpus folder rebuilds the files.
 """
 
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from gcs.cli import main
+from gcs.app.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 CORPUS = ROOT / "tests" / "data" / "hostile_missions"

@@ -134,9 +134,9 @@ def test_offboard_loss_on_real_px4_is_px4s_failsafe_then_the_abort(tmp_path) -> 
     """The ground station stops streaming setpoints in flight: PX4's own failsafe takes
     the vehicle out of OFFBOARD (COM_OF_LOSS_T), the link monitor sees it leave, and
     the abort commands PX4 into AUTO.LOITER, then AUTO.LAND."""
+    from gcs.app.fly import FlyOptions, fly
+    from gcs.app.fly_setup import fly_views
     from gcs.mission import load_mission
-    from gcs.runner.fly import FlyOptions, fly
-    from gcs.runner.fly_setup import fly_views
 
     spec = load_mission(MISSION)
     bridge = _bridge(75.0)

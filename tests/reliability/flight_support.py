@@ -17,8 +17,8 @@ from pathlib import Path
 
 from support.ports import free_port_bases
 
+from gcs.app.fly_setup import Ports, bridge_setup, fly_views
 from gcs.mission import MissionSpec, load_mission
-from gcs.runner.fly_setup import Ports, bridge_setup, fly_views
 from sim_bridge.faults import LinkFaults
 from sim_bridge.faults.harness import FaultedBridge
 from sim_bridge.faults.vehicle import VehicleFault

@@ -19,9 +19,9 @@ import pytest
 from bound_sockets import bound_sockets, children
 from support.ports import free_port_bases
 
+from gcs.app.fly_setup import Ports, bridge_setup, embedded_urls, fly_views, link_config
 from gcs.link import GroundLink, LinkConfig, VehicleEndpoint
 from gcs.mission import load_mission
-from gcs.runner.fly_setup import Ports, bridge_setup, embedded_urls, fly_views, link_config
 from sim_bridge.bridge import LOCKSTEP, Bridge
 from sim_bridge.faults import LinkFaultProxy, ProxyConfig
 

@@ -1,5 +1,5 @@
 """Nothing compiles, or even loads from the cache, once a run has prepared its kernels
-(``gcs.runner.kernels``): a ground station that stops to compile while its links and
+(``gcs.app.kernels``): a ground station that stops to compile while its links and
 the vehicles' clocks run aborts its flight (the first ``make demo`` on a fresh clone
 did). And a fresh clone's first flight, on an empty cache, completes."""
 
@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 from numba.core.registry import CPUDispatcher
 
-from gcs.cli import main
-from gcs.runner import kernels
+from gcs.app import kernels
+from gcs.app.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 MISSIONS = ROOT / "mission_configs"
@@ -44,7 +44,7 @@ def after_prepare(monkeypatch):
         seen.append(_specializations())
         return count
 
-    for module in ("gcs.runner.simulate", "gcs.runner.fly", "gcs.runner.fly_cli"):
+    for module in ("gcs.app.simulate", "gcs.app.fly", "gcs.app.fly_cli"):
         monkeypatch.setattr(f"{module}.prepare", spy, raising=False)
     return seen
 

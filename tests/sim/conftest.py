@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from sim_helpers import mission, run
 
-from gcs.runner.simulate import SimOutcome
+from gcs.app.simulate import SimOutcome
 
 
 @pytest.fixture(scope="session")

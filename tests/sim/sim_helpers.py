@@ -7,10 +7,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from gcs.cli import build_sim_views
+from gcs.app.simulate import SimOutcome, build_sim_views, simulate
 from gcs.mission import MissionSpec, load_mission
 from gcs.mission.loader import validate_mission
-from gcs.runner.simulate import SimOutcome, simulate
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -198,20 +198,21 @@ def test_per_cycle_objects_have_every_field(name: str) -> None:
     fields (``dataclasses.replace`` rebuilds it through ``__init__``)."""
     from sim_helpers import mission
 
+    from gcs.app import views as run_views
+    from gcs.app.sim import apply, measure
     from gcs.control import make_controller
     from gcs.mission import views
     from gcs.mission.preflight import flat_model
     from gcs.runner.cycle import ControlCycle
     from gcs.runner.latency import LatencyCompensator
-    from gcs.runner.sim import apply, measure
 
     spec = mission(name)
-    physics = views.physics_params(spec)
-    plant = Plant(physics, list(views.rate_loop_params(spec)),
-                  views.initial_state(spec, physics))
-    response = views.response_model(spec)
+    physics = run_views.physics_params(spec)
+    plant = Plant(physics, list(run_views.rate_loop_params(spec)),
+                  run_views.initial_state(spec, physics))
+    response = run_views.response_model(spec)
     cycle = ControlCycle(make_controller(views.controller_config(spec), views.trajectory(spec)),
-                         views.trajectory(spec), views.thrust_models(spec), Recorder(plant.n),
+                         views.trajectory(spec), run_views.thrust_models(spec), Recorder(plant.n),
                          None, LatencyCompensator(response) if response else None,
                          None if spec.load is None else flat_model(spec, believed=True))
     for _ in range(3):

@@ -9,14 +9,12 @@ import math
 import time
 from pathlib import Path
 
-import pytest
 from pymavlink.dialects.v20 import common as mavlink
 from textual.widgets import Input
 from tui_support import fly_port_args, free_udp_base, short_mission, wait_until
 
 from gcs.link.px4_modes import mode_name
 from gcs.tui import CoopliftApp, TuiSettings
-from gcs.tui.app import available_commands
 from gcs.tui.dialogs import ConfirmScreen, ConnectScreen, OpenRunScreen
 from gcs.tui.followers import CsvFollower, TlogFollower
 from gcs.tui.mission_screen import MissionScreen
@@ -188,8 +186,6 @@ async def test_bad_missions_show_as_errors(missions_dir: Path, tmp_path: Path) -
 
 async def test_abort_from_the_keyboard_reaches_the_bridge_vehicles(missions_dir: Path,
                                                                    tmp_path: Path) -> None:
-    if "fly" not in available_commands():
-        pytest.skip("cooplift fly is not in this build")
     short_mission(missions_dir, 60.0)
     app = _app(missions_dir, tmp_path, fly_args=fly_port_args(2))
     async with app.run_test(size=SIZE) as pilot:
@@ -231,8 +227,6 @@ async def test_abort_from_the_keyboard_reaches_the_bridge_vehicles(missions_dir:
 
 async def test_connection_strings_need_a_confirmation(missions_dir: Path,
                                                       tmp_path: Path) -> None:
-    if "fly" not in available_commands():
-        pytest.skip("cooplift fly is not in this build")
     short_mission(missions_dir, 3.0)
     base = free_udp_base(2)
     urls = (f"udpin://127.0.0.1:{base}", f"udpin://127.0.0.1:{base + 1}")  # nobody there
@@ -272,8 +266,6 @@ async def test_connection_strings_need_a_confirmation(missions_dir: Path,
 async def test_abort_and_quit_when_the_link_hangs(missions_dir: Path, tmp_path: Path) -> None:
     """A flight stuck on its link (vehicles that never answer, a long connect
     timeout) still aborts and the app still quits, well before that timeout."""
-    if "fly" not in available_commands():
-        pytest.skip("cooplift fly is not in this build")
     short_mission(missions_dir, 3.0)
     base = free_udp_base(2)
     urls = (f"udpin://127.0.0.1:{base}", f"udpin://127.0.0.1:{base + 1}")

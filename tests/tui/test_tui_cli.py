@@ -6,7 +6,7 @@ from pathlib import Path
 
 from tui_support import short_mission
 
-from gcs.cli import build_parser
+from gcs.app.cli import build_parser
 from gcs.tui import settings_from
 
 

@@ -18,14 +18,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
+from gcs.app.fly_cli import FLY_EXIT_HELP, configure_bridge, configure_fly, run_bridge, run_fly
+from gcs.app.fly_cli import fail as _fail
+from gcs.app.fly_cli import seconds_arg as _positive_float
 from gcs.mission import CONTROLLER_KINDS, MissionError, MissionSpec, load_mission, with_overrides
-from gcs.runner.fly_cli import FLY_EXIT_HELP, configure_bridge, configure_fly, run_bridge, run_fly
-from gcs.runner.fly_cli import fail as _fail
-from gcs.runner.fly_cli import seconds_arg as _positive_float
 
 if TYPE_CHECKING:
     from gcs.mission.preflight import PreflightReport
-    from gcs.runner.simulate import SimViews
 
 _Built = TypeVar("_Built")
 
@@ -81,28 +80,6 @@ def _load_feasible(
     return spec, report, built
 
 
-def build_sim_views(spec: MissionSpec) -> SimViews:
-    """Both views of a mission for an in-process run: the simulator's (physics, rate loops,
-    initial state) and the controller's (controller, trajectory, thrust models, limits)."""
-    from gcs.control import make_controller
-    from gcs.mission import views
-    from gcs.mission.preflight import flat_model
-    from gcs.runner.simulate import SimViews
-
-    physics = views.physics_params(spec)
-    return SimViews(
-        physics=physics,
-        rate_loops=views.rate_loop_params(spec),
-        initial_state=views.initial_state(spec, physics),
-        controller=make_controller(views.controller_config(spec), views.trajectory(spec)),
-        trajectory=views.trajectory(spec),
-        thrust_models=views.thrust_models(spec),
-        limits=views.safety_limits(spec),
-        response=views.response_model(spec),
-        flat_model=None if spec.load is None else flat_model(spec, believed=True),
-    )
-
-
 # --- check ---------------------------------------------------------------------------
 def _configure_check(p: argparse.ArgumentParser) -> None:
     p.add_argument("mission", type=Path, help="mission file (YAML)")
@@ -129,7 +106,7 @@ def _configure_sim(p: argparse.ArgumentParser) -> None:
 
 
 def _run_sim(args: argparse.Namespace) -> int:
-    from gcs.runner.simulate import simulate
+    from gcs.app.simulate import build_sim_views, simulate
 
     loaded = _load_feasible(args, build_sim_views)
     if isinstance(loaded, int):
@@ -215,7 +192,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or a bad flag (2)
         return int(exc.code or 0)
-    from gcs.runner.kernels import announcing
+    from gcs.app.kernels import announcing
 
     try:
         with announcing():

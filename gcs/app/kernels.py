@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from numba.core import event
 
-from .cycle import ControlCycle, Measurement, NominalReference
+from gcs.runner.cycle import ControlCycle, Measurement, NominalReference
 
 WARM_CYCLES = 2  # the second cycle takes the paths that need a previous command
 
@@ -143,7 +143,7 @@ class _PlantChild:
     stdin): unlike multiprocessing's spawn, it does not re-import the caller's
     ``__main__``, so a user's script without a main guard works too."""
 
-    CODE = ("import pickle, sys; from gcs.runner.kernels import plant_compiles; "
+    CODE = ("import pickle, sys; from gcs.app.kernels import plant_compiles; "
             "print(plant_compiles(*pickle.load(sys.stdin.buffer)))")
 
     def __init__(self, args: tuple[Any, ...]) -> None:
@@ -192,7 +192,7 @@ ANNOUNCE = _Announcer()
 
 @contextmanager
 def announcing() -> Iterator[None]:
-    """Around a whole command (``gcs.cli.main``): its first compilation is announced."""
+    """Around a whole command (``gcs.app.cli.main``): its first compilation is announced."""
     with counting_compiles(on_first=ANNOUNCE):
         yield
 

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from gcs.app import views as run_views
 from gcs.link import LinkConfig, LoadTrackerEndpoint, ThrustModel, VehicleEndpoint
 from gcs.mission import MissionSpec, views
 from gcs.mission.preflight import flat_model, preflight
@@ -57,7 +58,7 @@ class FlyViews:
 
 def ground_start(spec: MissionSpec, physics: PhysicsParams) -> Any:
     """The mission's vehicles at rest on the ground below their airborne start."""
-    x = np.array(views.initial_state(spec, physics).x_quads, dtype=float)
+    x = np.array(run_views.initial_state(spec, physics).x_quads, dtype=float)
     x[:, 2] = 0.0
     return ground_state(physics, x, np.array([v.yaw for v in spec.vehicles]))
 
@@ -68,14 +69,14 @@ def fly_views(spec: MissionSpec) -> FlyViews:
         raise ValueError(f"controller.kind: {IDEAL_THRUST_KIND!r} applies thrust vectors "
                          "directly; only 'cooplift sim' can run it")
     report = preflight(spec)
-    physics = views.physics_params(spec)
+    physics = run_views.physics_params(spec)
     state = (ground_start(spec, physics) if spec.initial.ground_start
-             else views.initial_state(spec, physics))
+             else run_views.initial_state(spec, physics))
     return FlyViews(
         controller_config=views.controller_config(spec), trajectory=views.trajectory(spec),
-        thrust_models=views.thrust_models(spec), limits=views.safety_limits(spec),
-        response=views.response_model(spec), physics=physics,
-        rate_loops=views.rate_loop_params(spec), initial_state=state,
+        thrust_models=run_views.thrust_models(spec), limits=run_views.safety_limits(spec),
+        response=run_views.response_model(spec), physics=physics,
+        rate_loops=run_views.rate_loop_params(spec), initial_state=state,
         feasibility_problem=None if report.feasible else report.first_violation,
         flat_model=None if spec.load is None else flat_model(spec, believed=True))
 

@@ -1,4 +1,4 @@
-"""The ``fly`` and ``bridge`` subcommands (plugged into ``gcs.cli.COMMANDS``).
+"""The ``fly`` and ``bridge`` subcommands (plugged into ``gcs.app.cli.COMMANDS``).
 
 ``cooplift fly MISSION [--connect URL ...] [--tracker URL] [--out DIR] [--link-loss P]
 [--link-delay-ms D] [--link-jitter-ms J] [--blackout S:E ...]``: exit 0
@@ -19,7 +19,8 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-from gcs.mission import MissionError, load_mission, views, with_overrides
+from gcs.app import views as run_views
+from gcs.mission import MissionError, load_mission, with_overrides
 from gcs.mission.schema import FaultsSpec, LinkFaultsSpec, MissionSpec
 
 from .fly_setup import Ports
@@ -170,7 +171,7 @@ def run_fly(args: argparse.Namespace) -> int:
         if args.duration is not None:
             spec = with_overrides(spec, duration_s=args.duration)
         spec = with_fault_flags(spec, args)
-        link_faults = views.link_faults(spec)
+        link_faults = run_views.link_faults(spec)
         fv = fly_views(spec)
     except (MissionError, ValueError, OSError) as exc:
         return _fail(exc, EXIT_INVALID)
@@ -223,8 +224,9 @@ def _fly_px4(args: argparse.Namespace, spec: MissionSpec, fv: object,
              link_faults: object) -> int:
     """``fly --px4``: the PX4 bridge as a child process, then ``fly --connect`` to PX4's
     offboard ports; PX4's estimate against the simulator's truth into metrics.json."""
+    from gcs.runner.metrics import write_metrics
+
     from .fly import BridgeProcess
-    from .metrics import write_metrics
     from .px4_bridge import PX4_GCS_PORT
     from .px4_estimate import estimate_errors
 

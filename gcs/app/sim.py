@@ -12,11 +12,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from gcs.control.output import fast_frozen
+from gcs.runner.clock import Clock
+from gcs.runner.cycle import ControlCycle, Measurement, Setpoints
+from gcs.runner.interrupts import CtrlC
 from sim_bridge.physics import NonFiniteStateError, SlackCableError
-
-from .clock import Clock
-from .cycle import ControlCycle, Measurement, Setpoints
-from .interrupts import CtrlC
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ at the end, ``metrics.json`` (the keys of ``sim`` plus ``abort_reason``,
 
 With no connection strings the mission's embedded bridge is started in this
 process (a thread), in lockstep by default: its simulated time is the run's clock.
-``FlyOptions.link_faults`` puts fault proxies on its links (``gcs.runner.fly_faults``;
+``FlyOptions.link_faults`` puts fault proxies on its links (``gcs.app.fly_faults``;
 their counters go to ``metrics.json`` under ``link_faults``).
 """
 
@@ -27,12 +27,19 @@ from gcs.control import make_controller
 from gcs.link import GroundLink, LinkError
 from gcs.link.clock import WallClock
 from gcs.mission import MissionSpec
+from gcs.runner.abort import AbortSettings
+from gcs.runner.cycle import ControlCycle
+from gcs.runner.events import EventLog
+from gcs.runner.fly_monitors import FlyMonitor, FlyMonitorSettings
+from gcs.runner.interrupts import CtrlC
+from gcs.runner.latency import LatencyCompensator
+from gcs.runner.lifecycle import EXIT_LINK, FlightRunner, FlyPlan, FlyResult, Phase
+from gcs.runner.metrics import compute_metrics, write_metrics
+from gcs.runner.monitor import SafetyMonitor
+from gcs.runner.pacing import LockstepPacer, WallPacer
+from gcs.runner.recorder import Recorder
 
-from .abort import AbortSettings
-from .cycle import ControlCycle
-from .events import EventLog
 from .fly_faults import FaultedLockstepPacer, FaultRig, LinkPair
-from .fly_monitors import FlyMonitor, FlyMonitorSettings
 from .fly_setup import (
     FlyViews,
     Ports,
@@ -41,14 +48,7 @@ from .fly_setup import (
     link_config,
     telemetry_rates,
 )
-from .interrupts import CtrlC
 from .kernels import prepare, warm_controller
-from .latency import LatencyCompensator
-from .lifecycle import EXIT_LINK, FlightRunner, FlyPlan, FlyResult, Phase
-from .metrics import compute_metrics, write_metrics
-from .monitor import SafetyMonitor
-from .pacing import LockstepPacer, WallPacer
-from .recorder import Recorder
 
 
 @dataclass

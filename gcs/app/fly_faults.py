@@ -21,10 +21,10 @@ import threading
 from dataclasses import replace
 
 from gcs.link import GroundLink
+from gcs.runner.pacing import LOCKSTEP_COMMAND, STEP_MARKER_PROGRESS, LockstepPacer
 from sim_bridge.faults import DOWNLINK, UPLINK, LinkFaultProxy, LinkFaults, ProxyConfig
 
 from .fly_setup import Ports
-from .pacing import LOCKSTEP_COMMAND, STEP_MARKER_PROGRESS, LockstepPacer
 
 LinkPair = tuple[LinkFaults, LinkFaults]
 COMMAND_LONG_ID, COMMAND_ACK_ID = 76, 77

@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .recorder import Recorder  # noqa: E402
+from gcs.runner.recorder import Recorder  # noqa: E402
 
 PLOT_FILES = ("load_error.png", "lyapunov.png", "vehicle_errors.png", "trajectory_3d.png")
 _SNAPSHOTS = 8

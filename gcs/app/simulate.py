@@ -12,20 +12,24 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from gcs.control import make_controller
 from gcs.flatness import FlatModel
 from gcs.link.thrust_model import ThrustModel
+from gcs.mission import views as mission_views
+from gcs.mission.preflight import flat_model
+from gcs.runner.clock import Clock, WallClock
+from gcs.runner.cycle import ControlCycle
+from gcs.runner.latency import LatencyCompensator, ResponseModel
+from gcs.runner.metrics import compute_metrics, write_metrics
+from gcs.runner.monitor import SafetyLimits, SafetyMonitor
+from gcs.runner.recorder import Recorder
 from gcs.trajectory import Trajectory
 from sim_bridge.autopilot.rate_loop import RateLoopParams
 from sim_bridge.physics import FreeState, PhysicsParams, SystemState
 from sim_bridge.plant import Plant
 
-from .clock import Clock, WallClock
-from .cycle import ControlCycle
+from . import views as run_views
 from .kernels import prepare, warm_controller
-from .latency import LatencyCompensator, ResponseModel
-from .metrics import compute_metrics, write_metrics
-from .monitor import SafetyLimits, SafetyMonitor
-from .recorder import Recorder
 from .sim import LoopSettings, SimResult, run_closed_loop
 
 IDEAL_THRUST_KIND = "cooperative-ideal-thrust"
@@ -55,6 +59,24 @@ class SimOutcome:
     metrics: dict[str, Any]
     recorder: Recorder
     out_dir: Path | None
+
+
+def build_sim_views(spec: Any) -> SimViews:
+    """Both views of a mission for an in-process run: the simulator's (physics, rate loops,
+    initial state) and the controller's (controller, trajectory, thrust models, limits)."""
+    physics = run_views.physics_params(spec)
+    trajectory = mission_views.trajectory(spec)
+    return SimViews(
+        physics=physics,
+        rate_loops=run_views.rate_loop_params(spec),
+        initial_state=run_views.initial_state(spec, physics),
+        controller=make_controller(mission_views.controller_config(spec), trajectory),
+        trajectory=trajectory,
+        thrust_models=run_views.thrust_models(spec),
+        limits=run_views.safety_limits(spec),
+        response=run_views.response_model(spec),
+        flat_model=None if spec.load is None else flat_model(spec, believed=True),
+    )
 
 
 def _progress_bar(duration_s: float, clock: Clock) -> tuple[Callable[[float], None],
@@ -93,7 +115,7 @@ def _progress_bar(duration_s: float, clock: Clock) -> tuple[Callable[[float], No
 
 def prepare_sim_kernels(spec: Any, views: SimViews) -> Any:
     """Compile or load the run's kernels on throw-away copies of its controller and plant
-    (``gcs.runner.kernels``), so that none compiles inside the timed loop."""
+    (``gcs.app.kernels``), so that none compiles inside the timed loop."""
     has_load = spec.load is not None
 
     def make_cycle() -> ControlCycle:
