@@ -185,7 +185,9 @@ def main() -> int:
 
 
 def bench_lockstep(seconds: float) -> None:
-    from gcs.link.lockstep import Lockstep, LockstepClock
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from support.lockstep_client import Lockstep, LockstepClock
+
     from sim_bridge.bridge import LOCKSTEP, Bridge
     from sim_bridge.runtime.presets import ground_vehicles
 

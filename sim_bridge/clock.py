@@ -1,6 +1,8 @@
 """The bridge's clocks: simulated time is an integer count of physics steps.
 
-``WallClock`` maps it to the wall clock (real time, or a multiple of it).
+``StepClock`` maps it to the wall clock (real time, or a multiple of it).
+``ElapsedClock`` is monotonic seconds since construction (the fault proxies' clock;
+``Clock`` is what they accept, so tests drive them on simulated time).
 ``LockstepGate`` lets it advance one step period at a time, only once every
 gated vehicle has been ticked by the ground station (``docs/bridge.md``).
 The time source is injectable so tests can drive both without sleeping.
@@ -11,9 +13,24 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from typing import Protocol
 
 
-class WallClock:
+class Clock(Protocol):
+    def now(self) -> float: ...
+
+
+class ElapsedClock:
+    """Monotonic seconds since construction."""
+
+    def __init__(self) -> None:
+        self._origin = time.monotonic()
+
+    def now(self) -> float:
+        return time.monotonic() - self._origin
+
+
+class StepClock:
     def __init__(self, dt: float, rate: float = 1.0,
                  time_source: Callable[[], float] = time.monotonic) -> None:
         if not dt > 0 or not rate > 0:

@@ -18,9 +18,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
-from gcs.app.fly_cli import FLY_EXIT_HELP, configure_bridge, configure_fly, run_bridge, run_fly
+from gcs.app.fly_cli import configure_bridge, configure_fly, run_bridge, run_fly
 from gcs.app.fly_cli import fail as _fail
 from gcs.app.fly_cli import seconds_arg as _positive_float
+from gcs.exit_codes import HELP as EXIT_CODES_HELP
+from gcs.exit_codes import ExitCode
 from gcs.mission import CONTROLLER_KINDS, MissionError, MissionSpec, load_mission, with_overrides
 
 if TYPE_CHECKING:
@@ -28,19 +30,14 @@ if TYPE_CHECKING:
 
 _Built = TypeVar("_Built")
 
-EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 
-EXIT_CODES_HELP = """exit codes:
-  check: 0 feasible, 1 infeasible (first violation printed), 2 invalid mission/arguments
-  sim:   0 completed, 1 aborted (infeasible, slack cable, a limit broken, Ctrl-C), 2 invalid
-""" + FLY_EXIT_HELP
 
 
 class OneLineParser(argparse.ArgumentParser):
     """argparse with its errors on one line (exit code 2, as argparse does)."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(EXIT_INVALID, f"{self.prog}: error: {' '.join(message.split())}\n")
+        self.exit(ExitCode.INVALID, f"{self.prog}: error: {' '.join(message.split())}\n")
 
 
 @dataclass(frozen=True)
@@ -72,11 +69,11 @@ def _load_feasible(
         report = preflight(spec)
         built = build(spec)
     except MissionError as exc:
-        return _fail(exc, EXIT_INVALID)
+        return _fail(exc, ExitCode.INVALID)
     except ValueError as exc:  # a view refused a combination the schema let through
-        return _fail(f"{args.mission}: {exc}", EXIT_INVALID)
+        return _fail(f"{args.mission}: {exc}", ExitCode.INVALID)
     if not report.feasible:
-        return _fail(f"{args.mission}: infeasible: {report.first_violation}", EXIT_FAILED)
+        return _fail(f"{args.mission}: infeasible: {report.first_violation}", ExitCode.FAILED)
     return spec, report, built
 
 
@@ -93,7 +90,7 @@ def _run_check(args: argparse.Namespace) -> int:
         return loaded
     _, report, _ = loaded
     print(f"{args.mission}: feasible: {report.summary}")
-    return EXIT_OK
+    return ExitCode.OK
 
 
 # --- sim -----------------------------------------------------------------------------
@@ -117,7 +114,7 @@ def _run_sim(args: argparse.Namespace) -> int:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         return _fail(f"{out_dir}: cannot create the output directory: "
-                     f"{exc.strerror or exc}", EXIT_INVALID)
+                     f"{exc.strerror or exc}", ExitCode.INVALID)
     outcome = simulate(spec, sim_views, out_dir, plots=not args.no_plots,
                        show_progress=not args.quiet)
     m = outcome.metrics
@@ -128,8 +125,8 @@ def _run_sim(args: argparse.Namespace) -> int:
               f"mean {m['mean_load_error_m']:.4f} m, converged "
               f"{'never' if conv is None else f'at {conv:.2f} s'}; results in {out_dir}")
     if not outcome.result.completed:
-        return _fail(f"{args.mission}: aborted: {outcome.result.abort_reason}", EXIT_FAILED)
-    return EXIT_OK
+        return _fail(f"{args.mission}: aborted: {outcome.result.abort_reason}", ExitCode.FAILED)
+    return ExitCode.OK
 
 
 # --- tui -----------------------------------------------------------------------------
@@ -198,7 +195,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         with announcing():
             return args._run(args)
     except KeyboardInterrupt:
-        return _fail("interrupted", EXIT_FAILED)
+        return _fail("interrupted", ExitCode.FAILED)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -23,9 +23,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from gcs.clock import WallClock
 from gcs.control import make_controller
+from gcs.exit_codes import ExitCode
 from gcs.link import GroundLink, LinkError
-from gcs.link.clock import WallClock
 from gcs.mission import MissionSpec
 from gcs.runner.abort import AbortSettings
 from gcs.runner.cycle import ControlCycle
@@ -33,7 +34,7 @@ from gcs.runner.events import EventLog
 from gcs.runner.fly_monitors import FlyMonitor, FlyMonitorSettings
 from gcs.runner.interrupts import CtrlC
 from gcs.runner.latency import LatencyCompensator
-from gcs.runner.lifecycle import EXIT_LINK, FlightRunner, FlyPlan, FlyResult, Phase
+from gcs.runner.lifecycle import FlightRunner, FlyPlan, FlyResult, Phase
 from gcs.runner.metrics import compute_metrics, write_metrics
 from gcs.runner.monitor import SafetyMonitor
 from gcs.runner.pacing import LockstepPacer, WallPacer
@@ -238,7 +239,7 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
                             process=options.mission_path is not None,
                             endpoints=bridge.describe())
         except (LinkError, OSError) as exc:
-            runner._finish(EXIT_LINK, f"link: {exc}")
+            runner.finish(ExitCode.LINK, f"link: {exc}")
             result = runner.result
         else:
             with CtrlC(on_press=lambda: setattr(runner, "operator_abort", True)):

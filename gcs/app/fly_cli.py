@@ -20,16 +20,12 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from gcs.app import views as run_views
+from gcs.exit_codes import ExitCode
 from gcs.mission import MissionError, load_mission, with_overrides
 from gcs.mission.schema import FaultsSpec, LinkFaultsSpec, MissionSpec
 
 from .fly_setup import Ports
 
-EXIT_OK, EXIT_ABORTED, EXIT_INVALID, EXIT_LINK = 0, 1, 2, 3
-FLY_EXIT_HELP = ("  fly:    0 completed, 1 aborted by a monitor (or refused, infeasible, Ctrl-C), "
-                 "2 invalid mission/arguments, 3 a link could not be established\n"
-                 "  bridge: 0 stopped by Ctrl-C/SIGTERM, 1 the simulation loop failed, "
-                 "2 invalid mission/arguments, 3 a port could not be bound")
 PARENT_POLL_S = 0.5
 
 
@@ -174,17 +170,17 @@ def run_fly(args: argparse.Namespace) -> int:
         link_faults = run_views.link_faults(spec)
         fv = fly_views(spec)
     except (MissionError, ValueError, OSError) as exc:
-        return _fail(exc, EXIT_INVALID)
+        return _fail(exc, ExitCode.INVALID)
     if args.px4:
         return _fly_px4(args, spec, fv, link_faults)
     # the mission's own connection strings unless the command line gives some
     connect = args.connect or list(spec.connections.vehicles) or None
     if connect and len(connect) != spec.n:
         return _fail(f"--connect: {args.mission} has {spec.n} vehicles, got "
-                     f"{len(connect)} connection strings", EXIT_INVALID)
+                     f"{len(connect)} connection strings", ExitCode.INVALID)
     if connect and args.realtime:
         return _fail("--realtime: only for the embedded bridge (real vehicles always are)",
-                     EXIT_INVALID)
+                     ExitCode.INVALID)
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     out = args.out if args.out is not None else Path("runs") / f"{spec.name}-{stamp}"
     return _fly_and_report(args, spec, fv, link_faults, connect, out)
@@ -208,14 +204,14 @@ def _fly_and_report(args: argparse.Namespace, spec: MissionSpec, fv: object,
         outcome = fly(spec, fv, options)
     except (OSError, ValueError) as exc:
         bar.close()
-        return _fail(exc, EXIT_INVALID)
+        return _fail(exc, ExitCode.INVALID)
     finally:
         bar.close()
     if not args.quiet:
         print_summary(outcome.metrics, out)
     r = outcome.result
-    if r.exit_code != EXIT_OK:
-        _fail(f"{args.mission}: {'' if r.exit_code == EXIT_LINK else 'aborted: '}"
+    if r.exit_code != ExitCode.OK:
+        _fail(f"{args.mission}: {'' if r.exit_code == ExitCode.LINK else 'aborted: '}"
               f"{r.abort_reason}", r.exit_code)
     return r.exit_code
 
@@ -232,7 +228,7 @@ def _fly_px4(args: argparse.Namespace, spec: MissionSpec, fv: object,
 
     if args.connect or args.realtime or args.bridge_process:
         return _fail("--px4: starts its own PX4 instances (not with --connect, --realtime "
-                     "or --bridge-process)", EXIT_INVALID)
+                     "or --bridge-process)", ExitCode.INVALID)
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     out = args.out if args.out is not None else Path("runs") / f"{spec.name}-px4-{stamp}"
     out.mkdir(parents=True, exist_ok=True)
@@ -244,7 +240,7 @@ def _fly_px4(args: argparse.Namespace, spec: MissionSpec, fv: object,
         bridge = BridgeProcess(args.mission, bridge_args, out / "bridge.log", 300.0)
     except OSError as exc:
         tail = (out / "bridge.log").read_text(errors="replace").strip().splitlines()[-1:]
-        return _fail(f"--px4: {exc}{': ' + tail[0] if tail else ''}", EXIT_LINK)
+        return _fail(f"--px4: {exc}{': ' + tail[0] if tail else ''}", ExitCode.LINK)
     connect = [f"udpin://0.0.0.0:{PX4_GCS_PORT + i}" for i in range(spec.n)]
     try:
         code = _fly_and_report(args, spec, fv, link_faults, connect, out)
@@ -305,7 +301,7 @@ def run_bridge(args: argparse.Namespace) -> int:
         fv = fly_views(spec)
         setup = bridge_setup(spec, fv, _ports(args))
     except (MissionError, ValueError, OSError) as exc:
-        return _fail(exc, EXIT_INVALID)
+        return _fail(exc, ExitCode.INVALID)
     if args.px4 or args.px4_attach:
         from .px4_bridge import Px4Options, run_px4_bridge
 
@@ -321,7 +317,7 @@ def run_bridge(args: argparse.Namespace) -> int:
     try:
         bridge.start()
     except OSError as exc:
-        return _fail(exc, EXIT_LINK)
+        return _fail(exc, ExitCode.LINK)
     print(bridge.describe(), flush=True)
     parent = os.getppid()
 
@@ -341,5 +337,5 @@ def run_bridge(args: argparse.Namespace) -> int:
     try:
         bridge.stop()
     except RuntimeError as exc:
-        return _fail(exc, EXIT_ABORTED)
-    return EXIT_OK
+        return _fail(exc, ExitCode.FAILED)
+    return ExitCode.OK

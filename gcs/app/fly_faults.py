@@ -168,7 +168,7 @@ class FaultedLockstepPacer(LockstepPacer):
         # simulated time stands still until the flight's cycles: delays run on the wall
         w0 = self.wall.now()
         while not self._bg_stop.wait(DISCOVERY_POLL_S):
-            self.rig.pump(self.clock.t, (UPLINK, DOWNLINK), self.wall.now() - w0)
+            self.rig.pump(self.clock.now(), (UPLINK, DOWNLINK), self.wall.now() - w0)
 
     def _stop_discovery(self) -> None:
         if self._bg is not None:
@@ -180,10 +180,10 @@ class FaultedLockstepPacer(LockstepPacer):
         if not self._priming:
             self._stop_discovery()
             self.rig.discovering = False
-        t = self.clock.t
+        t = self.clock.now()
         # every vehicle gets the exempt tick (set()): a lost setpoint must not stop time
         super().end_cycle(_PumpingLink(link, self.rig, t, t + self.step_s), set())
-        self.rig.pump(self.clock.t, (DOWNLINK,))  # what is due now, before the next compute
+        self.rig.pump(self.clock.now(), (DOWNLINK,))  # what is due now, before the next compute
         link.poll()
 
 

@@ -18,6 +18,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from gcs.exit_codes import ExitCode
 from gcs.mission import MissionSpec
 
 from .fly_setup import FlyViews, Ports, bridge_setup, ground_start
@@ -56,15 +57,16 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
     from sim_bridge.px4.sensors import SensorConfig
     from sim_bridge.px4.sitl import Px4Instance, airframe_params, build_folder
 
-    from .fly_cli import EXIT_INVALID, EXIT_LINK, EXIT_OK, fail
+    from .fly_cli import fail
 
     if spec.load is not None:
         return fail(f"{spec.name}: --px4 flies load-free missions only for now (PX4 boots "
-                    "on the ground; the slack-cable ground start is not modelled)", EXIT_INVALID)
+                    "on the ground; the slack-cable ground start is not modelled)",
+                    ExitCode.INVALID)
     try:
         build = None if options.attach else build_folder(options.build)
     except ValueError as exc:
-        return fail(exc, EXIT_INVALID)
+        return fail(exc, ExitCode.INVALID)
     physics = fv.physics
     state = ground_start(spec, physics)  # PX4 boots on the ground, below its mission start
     mocap = bridge_setup(spec, fv, ports)[0].mocap
@@ -75,7 +77,7 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
     try:
         loop = Px4InTheLoop(physics, fv.rate_loops, state, cfg, mocap)
     except OSError as exc:
-        return fail(exc, EXIT_LINK)
+        return fail(exc, ExitCode.LINK)
     instances: list[Px4Instance] = []
     tmp = None
     try:
@@ -91,11 +93,11 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
             why = "; ".join(f"instance {i}: {instances[i].log_tail()}" for i in missing
                             if i < len(instances))
             return fail(f"PX4 instance(s) {missing} did not connect to the simulator within "
-                        f"{CONNECT_TIMEOUT_S:g} s{': ' + why if why else ''}", EXIT_LINK)
+                        f"{CONNECT_TIMEOUT_S:g} s{': ' + why if why else ''}", ExitCode.LINK)
         print(describe(physics.n, cfg.port_base), flush=True)
         return _run(loop, options)
     except KeyboardInterrupt:
-        return EXIT_OK
+        return ExitCode.OK
     finally:
         for inst in instances:
             inst.stop()
@@ -105,7 +107,6 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
 
 
 def _run(loop: object, options: Px4Options) -> int:
-    from .fly_cli import EXIT_OK
 
     next_status = time.monotonic() + STATUS_PERIOD_S
     wall0 = time.monotonic()
@@ -131,7 +132,7 @@ def _run(loop: object, options: Px4Options) -> int:
     finally:
         if truth is not None:
             truth.close()
-    return EXIT_OK
+    return ExitCode.OK
 
 
 class TruthLog:
@@ -159,12 +160,11 @@ class TruthLog:
 
 
 def _check(loop: object) -> int | None:
-    from .fly_cli import EXIT_ABORTED
 
     if loop.fault is not None:
         print(f"cooplift bridge: simulation stopped: {loop.fault}", file=sys.stderr)
-        return EXIT_ABORTED
+        return ExitCode.FAILED
     if all(loop.dead):
         print("cooplift bridge: every PX4 instance is gone", file=sys.stderr)
-        return EXIT_ABORTED
+        return ExitCode.FAILED
     return None

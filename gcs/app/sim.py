@@ -11,8 +11,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from gcs.clock import Clock
 from gcs.control.output import fast_frozen
-from gcs.runner.clock import Clock
 from gcs.runner.cycle import ControlCycle, Measurement, Setpoints
 from gcs.runner.interrupts import CtrlC
 from sim_bridge.physics import NonFiniteStateError, SlackCableError

@@ -12,12 +12,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from gcs.clock import Clock, WallClock
 from gcs.control import make_controller
 from gcs.flatness import FlatModel
 from gcs.link.thrust_model import ThrustModel
 from gcs.mission import views as mission_views
 from gcs.mission.preflight import flat_model
-from gcs.runner.clock import Clock, WallClock
 from gcs.runner.cycle import ControlCycle
 from gcs.runner.latency import LatencyCompensator, ResponseModel
 from gcs.runner.metrics import compute_metrics, write_metrics

@@ -7,7 +7,7 @@ import numpy as np
 from .cooperative import CooperativeLaw
 from .freeflying import FreeFlyingLaw
 from .output import ControlOutput
-from .params import ControllerConfig
+from .params import FREE_FLYING_KINDS, ControllerConfig
 from .predict import predict
 from .state import ControllerState
 
@@ -24,7 +24,7 @@ class Controller:
             raise ValueError("trajectory: needs a jet(t) -> (6, 3) method")
         self.config = config
         self.trajectory = trajectory
-        if config.kind in ("free-flying", "free-flying-quad"):
+        if config.kind in FREE_FLYING_KINDS:
             self._law: CooperativeLaw | FreeFlyingLaw = FreeFlyingLaw(config, trajectory)
         else:
             self._law = CooperativeLaw(config, trajectory)
@@ -60,7 +60,7 @@ class Controller:
                              f"{self.config.n}")
         if self.config.kind != "free-flying-quad" and not state.has_load:
             raise ValueError(f"state.x_l: kind {self.config.kind!r} needs the load state")
-        if self.config.kind in ("free-flying", "free-flying-quad") and state.x_Q is None:
+        if self.config.kind in FREE_FLYING_KINDS and state.x_Q is None:
             raise ValueError("state.x_Q: the free-flying kinds need vehicle positions")
         st = self.predict(state, self.config.prediction_horizon_s)
         out = self._law.compute(st)

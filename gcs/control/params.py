@@ -20,6 +20,7 @@ ControllerKind = Literal[
     "single-slung-load",  # background section: one quad and its load (n = 1)
     "free-flying-quad",  # background section: geometric position control, no load
 ]
+FREE_FLYING_KINDS: tuple[str, ...] = ("free-flying", "free-flying-quad")  # no cable loops
 DerivativeMode = Literal["analytic", "filtered"]
 InnerLoopLaw = Literal["cascade", "backstepping"]
 
@@ -289,7 +290,7 @@ class ControllerConfig:
                     raise ValueError(f"vehicles[{i}].cable_length: required with a load")
         if self.kind in ("single-slung-load", "free-flying-quad") and n != 1:
             raise ValueError(f"vehicles: kind {self.kind!r} needs exactly 1, got {n}")
-        want = FreeFlyingGains if self.kind in ("free-flying", "free-flying-quad") else \
+        want = FreeFlyingGains if self.kind in FREE_FLYING_KINDS else \
             CooperativeGains
         if not isinstance(self.gains, want):
             raise ValueError(f"gains: kind {self.kind!r} needs {want.__name__}, "

@@ -4,11 +4,12 @@
     report = link.connect(timeout_s=10.0)
     link.poll()                       # every cycle, never blocks
     link.send_rates_thrust(0, (0.0, 0.0, 0.0), 0.5)
-    result = link.set_mode(0, "OFFBOARD")
+    pending = link.set_mode_async(0, "OFFBOARD")  # answered in a later poll
     m = link.snapshot()               # Measurements + staleness
 """
 
-from .clock import Clock, ManualClock, UnixClock, WallClock
+from gcs.clock import Clock, ManualClock, UnixClock, WallClock
+
 from .commands import CommandResult, PendingCommand
 from .config import (
     DEFAULT_TRACKER_URL,

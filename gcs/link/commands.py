@@ -15,7 +15,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
 
-from .clock import Clock
+from gcs.clock import Clock
+
 from .mav import MAVLinkMessage, mavlink
 from .statustext import StatusText
 

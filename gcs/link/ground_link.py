@@ -12,15 +12,16 @@ from __future__ import annotations
 import select
 from collections.abc import Callable, Sequence
 
+from gcs.clock import Clock, UnixClock, WallClock
+
 from .channel import Channel, Signing
-from .clock import Clock, UnixClock, WallClock
 from .commands import CommandResult, CommandTiming, PendingCommand
 from .config import LinkConfig
 from .connection import open_transport, parse_url
 from .discovery import DiscoveryReport, LinkError, TrackerReport, VehicleReport
 from .load_tracker import LoadTrackerLink
 from .mav import MAVLinkMessage, mavlink, signing_timestamp
-from .px4_modes import custom_mode, mode_name, set_mode_params
+from .px4_modes import set_mode_params
 from .setpoints import RatesThrust, attitude_target_message, make_rates_thrust
 from .snapshot import Measurements, build_measurements
 from .vehicle import VehicleLink
@@ -287,20 +288,6 @@ class GroundLink:
     def request_message(self, i: int, msg_id: int) -> PendingCommand:
         return self.command(i, mavlink.MAV_CMD_REQUEST_MESSAGE, (float(msg_id),))
 
-    def set_mode(self, i: int, mode: str, while_waiting: Callable[[], None] | None = None,
-                 ) -> CommandResult:
-        """DO_SET_MODE, blocking until ACK/refusal/timeout; ``while_waiting`` runs every
-        pump (e.g. keep streaming setpoints)."""
-        return self.wait([self.set_mode_async(i, mode)], while_waiting)[0]
-
-    def arm(self, i: int, force: bool = False,
-            while_waiting: Callable[[], None] | None = None) -> CommandResult:
-        return self.wait([self.arm_async(i, force)], while_waiting)[0]
-
-    def disarm(self, i: int, force: bool = False,
-               while_waiting: Callable[[], None] | None = None) -> CommandResult:
-        return self.wait([self.disarm_async(i, force)], while_waiting)[0]
-
     def wait_guard_s(self, pending: Sequence[PendingCommand]) -> float:
         """Wall-time bound of a blocking wait: each vehicle runs its commands one after
         another, each at most every retry + a progress timeout + grace + dedupe."""
@@ -330,34 +317,6 @@ class GroundLink:
                 p.queue.abandon(p, now)
         return [p.result for p in pending]  # type: ignore[misc]
 
-    def wait_until(self, cond: Callable[[], bool], timeout_s: float,
-                   while_waiting: Callable[[], None] | None = None,
-                   wait_step_s: float = 0.005) -> bool:
-        """Pump until ``cond()`` holds or ``timeout_s`` passes (on the link clock, and
-        at most ``timeout_s`` of wall time); True if it held."""
-        start, wall_end = self.clock.now(), self.wall.now() + timeout_s
-        while True:
-            self.poll()
-            if cond():
-                return True
-            if while_waiting is not None:
-                while_waiting()
-            if self.clock.now() - start >= timeout_s or self.wall.now() >= wall_end:
-                return cond()
-            self.wait_readable(wait_step_s)
-
-    def wait_mode(self, i: int, mode: str, timeout_s: float,
-                  while_waiting: Callable[[], None] | None = None) -> bool:
-        """Wait until vehicle i's HEARTBEAT shows ``mode`` (an ACK only says it was taken)."""
-        v = self._vehicle(i)
-        want = mode_name(custom_mode(mode))  # canonical name; ValueError if unknown
-        return self.wait_until(lambda: v.mode == want, timeout_s, while_waiting)
-
-    def wait_armed(self, i: int, armed: bool, timeout_s: float,
-                   while_waiting: Callable[[], None] | None = None) -> bool:
-        v = self._vehicle(i)
-        return self.wait_until(lambda: v.armed is armed, timeout_s, while_waiting)
-
     # -- setpoints ----------------------------------------------------------------
     def send_rates_thrust(self, i: int, rates: Sequence[float], thrust: float) -> bool:
         """SET_ATTITUDE_TARGET (type_mask 128): body rates FRD rad/s, normalized thrust
@@ -373,28 +332,12 @@ class GroundLink:
         ms = int(round((now - self._t0) * 1000.0))
         return v.send(attitude_target_message(sp, ms, v.sysid, v.compid))
 
-    def send_rates_thrust_n(self, i: int, rates: Sequence[float], thrust_n: float) -> bool:
-        """As ``send_rates_thrust`` with thrust in newtons, through the vehicle's thrust model."""
-        if not 0 <= i < len(self.config.vehicles):
-            raise ValueError(f"vehicle: index {i} out of range")
-        model = self.config.vehicles[i].thrust_model
-        if model is None:
-            raise ValueError(f"vehicles[{i}].thrust_model: needed to send thrust in newtons")
-        return self.send_rates_thrust(i, rates, float(model.normalized(thrust_n)))
-
     # -- measurements -------------------------------------------------------------
     def snapshot(self, now: float | None = None) -> Measurements:
         """Newest sample of every source, vehicle positions in the tracker's frame, cables
         derived, and which sources are older than ``telemetry_timeout_s``."""
         t = self.clock.now() if now is None else now
         return build_measurements(t, self.vehicles, self.load, self.config.telemetry_timeout_s)
-
-    def lost(self, now: float | None = None) -> list[str]:
-        """Vehicles (names) whose last HEARTBEAT is older than ``heartbeat_timeout_s``
-        (never heard counts as lost): the data-link-loss view, as MAVSDK's 3 s."""
-        t = self.clock.now() if now is None else now
-        return [v.name for v in self.vehicles
-                if v.heartbeat_age(t) > self.config.heartbeat_timeout_s]
 
     def time_boot_ms(self) -> int:
         return int(round((self.clock.now() - self._t0) * 1000.0))

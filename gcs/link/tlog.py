@@ -11,7 +11,7 @@ import struct
 from pathlib import Path
 from typing import BinaryIO
 
-from .clock import Clock
+from gcs.clock import Clock
 
 _STAMP = struct.Struct(">Q")
 

@@ -7,8 +7,9 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
+from gcs.clock import Clock
+
 from .channel import Channel
-from .clock import Clock
 from .commands import CommandQueue, CommandTiming
 from .config import VehicleEndpoint
 from .mav import MAVLinkMessage, mavlink

@@ -14,6 +14,8 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
+from gcs.control.params import ControllerKind
+
 from .airframe import AirframeSpec, LoadSpec
 from .ground import AbortSpec, BridgeSpec, ConnectionsSpec, EndSpec, MonitorSpec
 from .types import (
@@ -35,9 +37,7 @@ from .types import (
     Vec3,
 )
 
-# The controller kinds of gcs.control (ControllerConfig.kind).
-ControllerKind = Literal["cooperative", "cooperative-ideal-thrust", "free-flying",
-                         "single-slung-load", "free-flying-quad"]
+# The controller kinds are gcs.control's own (ControllerConfig.kind), not a copy.
 CONTROLLER_KINDS: tuple[str, ...] = ControllerKind.__args__
 
 

@@ -21,11 +21,10 @@ from gcs.control import (
     LoadModel,
     VehicleModel,
 )
+from gcs.control.params import FREE_FLYING_KINDS
 from gcs.trajectory import Circle, Helix, Hover, Trajectory
 
 from .schema import CircleSpec, HelixSpec, MissionSpec
-
-FREE_FLYING_KINDS = ("free-flying", "free-flying-quad")
 
 
 def hover_cable_directions(spec: MissionSpec) -> np.ndarray:

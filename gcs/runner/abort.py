@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from gcs.clock import Clock
 from gcs.link import GroundLink, PendingCommand
-from gcs.link.clock import Clock
 
 from .events import EventLog
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from gcs.exit_codes import ExitCode
 from gcs.link import GroundLink, Measurements, PendingCommand
 from gcs.link.mav import MAVLinkMessage
 
@@ -28,23 +29,14 @@ from .abort import AbortSequence
 from .cycle import ControlCycle, Measurement
 from .events import EventLog
 from .fly_monitors import FlyMonitor
-from .lifecycle_types import (
-    EXIT_ABORTED,
-    EXIT_COMPLETED,
-    EXIT_INVALID,
-    EXIT_LINK,
-    MONITORED,
-    FlyPlan,
-    FlyResult,
-    Phase,
-)
+from .lifecycle_types import MONITORED, FlyPlan, FlyResult, Phase
 from .pacing import Pacer, tap_vehicle_frames
-from .phases import PhaseLogic
+from .phases import HANDLERS
 
 CycleFactory = Callable[[object, bool], ControlCycle]  # (trajectory, recording) -> cycle
 
 
-class FlightRunner(PhaseLogic):
+class FlightRunner:
     """Runs one mission over ``link``; ``run() -> FlyResult``.
 
     make_cycle(trajectory, recording): a fresh ``ControlCycle`` (own controller); with
@@ -72,17 +64,17 @@ class FlightRunner(PhaseLogic):
         self.takeoff_s = 0.0
         self.battery: dict[int, float] = {}
         self.result: FlyResult | None = None
-        self._hold: ControlCycle | None = None
-        self._fly: ControlCycle | None = None
-        self._pending: list[tuple[int, PendingCommand]] = []
+        self.hold_cycle: ControlCycle | None = None
+        self.fly_cycle: ControlCycle | None = None
+        self.pending: list[tuple[int, PendingCommand]] = []
         self._entered = self.t0
-        self._abort: AbortSequence | None = None
-        self._abort_reason: str | None = None
+        self.abort_seq: AbortSequence | None = None
+        self.abort_reason: str | None = None
         self._last_phase = Phase.CONNECT
-        self._offboard_since: float | None = None
-        self._landed_since: dict[int, float] = {}
-        self._arm_todo: list[int] | None = None
-        self._rates: list[tuple[int, list[PendingCommand]]] | None = None
+        self.offboard_since: float | None = None
+        self.landed_since: dict[int, float] = {}
+        self.arm_todo: list[int] | None = None
+        self.rates_pending: list[tuple[int, list[PendingCommand]]] | None = None
         self.setpoints_sent = 0
         self.cycles = 0
         self._own_stalls_seen = 0
@@ -93,7 +85,7 @@ class FlightRunner(PhaseLogic):
     def now(self) -> float:
         return self.clock.now() - self.t0
 
-    def _enter(self, phase: Phase, reason: str, **fields: object) -> None:
+    def enter(self, phase: Phase, reason: str, **fields: object) -> None:
         self.events.emit(self.now(), "phase", phase=phase.value, previous=self.phase.value,
                          reason=reason, wall_s=round(self.wall.now() - self.w0, 3), **fields)
         if phase is not Phase.DONE:
@@ -101,18 +93,18 @@ class FlightRunner(PhaseLogic):
         self.phase = phase
         self._entered = self.clock.now()
 
-    def _stopping(self) -> bool:
+    def stopping(self) -> bool:
         return self.phase in (Phase.ABORT, Phase.DONE)
 
-    def _in_phase_s(self) -> float:
+    def in_phase_s(self) -> float:
         return self.clock.now() - self._entered
 
-    def _finish(self, code: int, reason: str | None) -> None:
+    def finish(self, code: int, reason: str | None) -> None:
         self.monitor.finish(self.now())
-        self.result = FlyResult(code, code == EXIT_COMPLETED, reason, self._last_phase, self.tau,
+        self.result = FlyResult(code, code == ExitCode.OK, reason, self._last_phase, self.tau,
                                 self.takeoff_s, self.cycles, self.setpoints_sent,
                                 self.monitor.gaps)
-        self._enter(Phase.DONE, reason or "mission completed", exit_code=code)
+        self.enter(Phase.DONE, reason or "mission completed", exit_code=code)
 
     def _tap(self, i: int, msg: MAVLinkMessage, _t: float) -> bool:
         if msg.get_type() == "SYS_STATUS" and msg.battery_remaining >= 0:
@@ -130,10 +122,10 @@ class FlightRunner(PhaseLogic):
             report = self._discover()
             self.events.emit(self.now(), "discovery", ok=report.ok, report=str(report))
             if not report.ok:
-                self._finish(EXIT_LINK, "link: " + "; ".join(report.problems))
+                self.finish(ExitCode.LINK, "link: " + "; ".join(report.problems))
                 self.result.link_problems = list(report.problems)
                 return self.result
-            self._enter(Phase.PREFLIGHT, "every vehicle found")
+            self.enter(Phase.PREFLIGHT, "every vehicle found")
             while self.result is None:
                 self._cycle()
         except KeyboardInterrupt:  # a second Ctrl-C: still tell every vehicle, wait for none
@@ -142,7 +134,7 @@ class FlightRunner(PhaseLogic):
                     seq = AbortSequence(self.link, self.plan.abort, self.events, self.wall,
                                         self.t0)
                     seq.fire_only(self.clock.now())
-                self._finish(EXIT_ABORTED, self._abort_reason or "operator abort (hard exit)")
+                self.finish(ExitCode.FAILED, self.abort_reason or "operator abort (hard exit)")
         return self.result
 
     def _discover(self):  # -> gcs.link.DiscoveryReport
@@ -167,14 +159,13 @@ class FlightRunner(PhaseLogic):
         if self.phase in MONITORED or self.phase is Phase.PREFLIGHT:
             reason = self._watch(m, now)
             if reason is not None and self.phase is Phase.PREFLIGHT:
-                self._finish(EXIT_ABORTED, f"{reason} before any command"  # nothing to undo
+                self.finish(ExitCode.FAILED, f"{reason} before any command"  # nothing to undo
                              f"{self._own_stall_note()}")
                 return
             if reason is not None:
-                self._start_abort(reason)
+                self.start_abort(reason)
         ticked: set[int] = set()
-        handler = getattr(self, f"_phase_{self.phase.value.lower()}")
-        handler(m, now, ticked)
+        HANDLERS[self.phase](self, m, now, ticked)
         self.cycles += 1
         if self.result is None:
             self.pacer.end_cycle(link, ticked)
@@ -190,8 +181,8 @@ class FlightRunner(PhaseLogic):
         if self.phase is Phase.PREFLIGHT:
             return None  # missing data fails preflight below, without an abort
         reason = self.monitor.check_link(now, m, self.link, self.pacer.own.resumed_at)
-        if reason is None and self._offboard_since is not None:
-            reason = self.monitor.check_offboard(self.link, self._offboard_since)
+        if reason is None and self.offboard_since is not None:
+            reason = self.monitor.check_offboard(self.link, self.offboard_since)
         return reason
 
     # -- setpoints --------------------------------------------------------------------
@@ -199,12 +190,12 @@ class FlightRunner(PhaseLogic):
         return Measurement(t=tau, x_quads=m.x_Q, v_quads=m.v_Q, quat=m.quat, omega=m.omega,
                            x_l=m.x_l, v_l=m.v_l)
 
-    def _stream(self, m: Measurements, cycle: ControlCycle, tau: float, ticked: set[int],
+    def stream_cycle(self, m: Measurements, cycle: ControlCycle, tau: float, ticked: set[int],
                 check: bool) -> None:
         try:
             res = cycle.step(self._measurement(m, tau))
         except (ValueError, ArithmeticError) as exc:
-            self._start_abort(f"controller failed at tau = {tau:.3f} s: {exc}")
+            self.start_abort(f"controller failed at tau = {tau:.3f} s: {exc}")
             return
         reason = res.abort if check else None
         if check and reason is None:
@@ -212,7 +203,7 @@ class FlightRunner(PhaseLogic):
                 tau, m, res.output.desired_tensions if self.plan.has_load else None,
                 [v.name for v in self.link.vehicles])
         if reason is not None:
-            self._start_abort(reason)
+            self.start_abort(reason)
             return
         sp = res.setpoints
         for i in range(self.plan.n):
@@ -220,41 +211,41 @@ class FlightRunner(PhaseLogic):
                 ticked.add(i)
                 self.setpoints_sent += 1
 
-    def _stream_hold(self, m: Measurements, ticked: set[int]) -> None:
-        if self._hold is None:
-            self._hold = self.make_cycle(self.trajectory, False)
-        self._stream(m, self._hold, 0.0, ticked, check=False)
+    def stream_hold(self, m: Measurements, ticked: set[int]) -> None:
+        if self.hold_cycle is None:
+            self.hold_cycle = self.make_cycle(self.trajectory, False)
+        self.stream_cycle(m, self.hold_cycle, 0.0, ticked, check=False)
 
-    def _engage(self, now: float, m: Measurements, ticked: set[int]) -> None:
+    def engage(self, now: float, m: Measurements, ticked: set[int]) -> None:
         """This cycle's setpoints are the first flown: tau = 0, a fresh recording cycle."""
         self.t_engage = now
         self.tau = 0.0
-        self._fly = self.make_cycle(self.trajectory, True)
-        if self._fly.monitor is not None:
-            self._fly.monitor.admit_ground(self.standing_z)
+        self.fly_cycle = self.make_cycle(self.trajectory, True)
+        if self.fly_cycle.monitor is not None:
+            self.fly_cycle.monitor.admit_ground(self.standing_z)
         self.events.emit(self.now(), "engaged", tau=0.0)
-        self._stream(m, self._fly, 0.0, ticked, check=True)
+        self.stream_cycle(m, self.fly_cycle, 0.0, ticked, check=True)
 
-    def _stream_fly(self, m: Measurements, now: float, ticked: set[int]) -> None:
+    def stream_fly(self, m: Measurements, now: float, ticked: set[int]) -> None:
         self.tau = now - self.t_engage
-        self._stream(m, self._fly, self.tau, ticked, check=True)
+        self.stream_cycle(m, self.fly_cycle, self.tau, ticked, check=True)
         if self.progress is not None:
             self.progress(self.tau, self.takeoff_s + self.plan.duration_s)
 
-    def _submit_all(self, fn: Callable[[int], Any], who: list[int]) -> None:
-        self._pending = [(i, fn(i)) for i in who]
+    def submit_all(self, fn: Callable[[int], Any], who: list[int]) -> None:
+        self.pending = [(i, fn(i)) for i in who]
 
-    def _request_rates(self, i: int, stops: bool = False) -> list[PendingCommand]:
+    def request_rates(self, i: int, stops: bool = False) -> list[PendingCommand]:
         """The controller's inputs (hz > 0), or the stops of unused streams (hz < 0): those
         go out once flying, so that no OFFBOARD or ARM waits behind them in the queue."""
         return [self.link.set_message_interval(i, name, hz)
                 for name, hz in self.plan.telemetry_rates_hz.items() if (hz < 0) == stops]
 
-    def _pending_outcome(self) -> tuple[bool, str | None]:
+    def pending_outcome(self) -> tuple[bool, str | None]:
         """(all done, first refusal as one line)."""
-        if not all(p.done for _, p in self._pending):
+        if not all(p.done for _, p in self.pending):
             return False, None
-        for _, p in self._pending:
+        for _, p in self.pending:
             if not p.result.accepted:
                 return True, str(p.result)
         return True, None
@@ -279,20 +270,15 @@ class FlightRunner(PhaseLogic):
         return (f" (the ground station itself did not look at its links for {wall_s:.2f} s "
                 f"of wall time, until t = {t:.2f} s: its own stall, not the vehicles')")
 
-    def _start_abort(self, reason: str) -> None:
+    def start_abort(self, reason: str) -> None:
         if self.phase in (Phase.ABORT, Phase.DONE):
             return
         reason += self._own_stall_note()
-        self._abort_reason = reason
-        self._offboard_since = None
-        self._enter(Phase.ABORT, reason, action=self.plan.abort.action)
-        self._abort = AbortSequence(self.link, self.plan.abort, self.events, self.wall, self.t0)
-        self._abort.start(self.clock.now())
-
-    def _phase_abort(self, m: Measurements, now: float, ticked: set[int]) -> None:
-        if self._abort.step(now):
-            self._finish(EXIT_ABORTED, self._abort_reason)
+        self.abort_reason = reason
+        self.offboard_since = None
+        self.enter(Phase.ABORT, reason, action=self.plan.abort.action)
+        self.abort_seq = AbortSequence(self.link, self.plan.abort, self.events, self.wall, self.t0)
+        self.abort_seq.start(self.clock.now())
 
 
-__all__ = ["EXIT_ABORTED", "EXIT_COMPLETED", "EXIT_INVALID", "EXIT_LINK", "FlightRunner",
-           "FlyPlan", "FlyResult", "Phase"]
+__all__ = ["FlightRunner", "FlyPlan", "FlyResult", "Phase"]

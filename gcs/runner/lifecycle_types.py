@@ -10,7 +10,6 @@ from gcs.link.mav import mavlink
 from .abort import AbortSettings
 from .takeoff import TakeoffParams
 
-EXIT_COMPLETED, EXIT_ABORTED, EXIT_INVALID, EXIT_LINK = 0, 1, 2, 3
 BAD_STATES = (mavlink.MAV_STATE_CRITICAL, mavlink.MAV_STATE_EMERGENCY,
               mavlink.MAV_STATE_FLIGHT_TERMINATION)
 

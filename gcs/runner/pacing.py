@@ -23,8 +23,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
+from gcs.clock import Clock, ManualClock, WallClock
 from gcs.link import GroundLink
-from gcs.link.clock import Clock, WallClock
 from gcs.link.mav import MAVLinkMessage, mavlink
 from gcs.link.vehicle import VehicleLink
 
@@ -112,16 +112,6 @@ class OwnStallWatch:
         self._left = self.wall.now()
 
 
-class SimClock:
-    """The bridge's simulated time as the lockstep pacer last saw it (s)."""
-
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def now(self) -> float:
-        return self.t
-
-
 class LockstepPacer:
     """Steps the bridge once per cycle; the run's clock is the bridge's simulated time.
 
@@ -140,7 +130,7 @@ class LockstepPacer:
         self.step_s = step_s
         self.stall_timeout_s = stall_timeout_s
         self.partial_grace_s = partial_grace_s
-        self.clock = SimClock()
+        self.clock = ManualClock()  # the bridge's simulated time as last seen (s)
         self.wall = wall if wall is not None else WallClock()
         self.stats = PacingStats()
         self.own = OwnStallWatch(own_stall_s, self.wall, self.clock, self.stats)
@@ -201,12 +191,12 @@ class LockstepPacer:
                     self.stats.partial += 1
                 self._silent = set(range(len(link.vehicles))) - fresh
                 self._last_marker_ms = max(self._markers[i] for i in fresh)
-                self.clock.t = max(self.clock.t, self._last_marker_ms / 1000.0)
+                self.clock.set(max(self.clock.now(), self._last_marker_ms / 1000.0))
                 return
             waited = now - start
             if not fresh and waited >= self.stall_timeout_s:
                 self.stats.stalls += 1
-                self.clock.t += max(self.step_s, waited)
+                self.clock.advance(max(self.step_s, waited))
                 return
             limit = self.partial_grace_s if fresh else self.stall_timeout_s
             link.wait_readable(min(0.005, max(limit - waited, 0.0)))

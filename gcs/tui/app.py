@@ -18,7 +18,7 @@ from textual.app import App
 from textual.binding import Binding
 from textual.screen import Screen
 
-from gcs.runner.clock import WallClock
+from gcs.clock import WallClock
 
 from .catalog import MissionEntry, default_paths, load_catalog, run_preflight
 from .dialogs import ConnectScreen, OpenRunScreen, arm_confirmation, quit_confirmation

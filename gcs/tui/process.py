@@ -22,10 +22,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
-from gcs.runner.clock import Clock, WallClock
+from gcs.clock import Clock, WallClock
 
 # Exit codes of ``cooplift sim|fly`` (the ground-station issue).
-EXIT_MEANING = {0: "completed", 1: "aborted", 2: "invalid mission", 3: "link failure"}
 
 
 @dataclass(frozen=True)

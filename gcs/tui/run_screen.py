@@ -20,7 +20,7 @@ from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widgets import Footer, RichLog
 
-from gcs.runner.clock import WallClock
+from gcs.clock import WallClock
 
 from .model import RunModel
 from .sources import LiveSource, ReplaySource, plot_files

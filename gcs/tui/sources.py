@@ -10,16 +10,16 @@ from __future__ import annotations
 import json
 import math
 import re
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from gcs.runner.clock import Clock
+from gcs.clock import Clock, UnixClock
+from gcs.exit_codes import MEANING as EXIT_MEANING
+from gcs.exit_codes import FlightProcess
 
 from .followers import CsvFollower, JsonlFollower, TlogFollower, TlogRecord
 from .model import RunModel, event_time, shown_column
-from .process import EXIT_MEANING, FlightProcess
 from .tails import LineTail
 
 TIMESERIES, EVENTS, TLOG, METRICS = "timeseries.csv", "events.jsonl", "flight.tlog", "metrics.json"
@@ -27,13 +27,6 @@ RUN_FILES = (TIMESERIES, EVENTS, TLOG, METRICS)
 _TENSION_COL = re.compile(r"^T_(\d+)$")
 # The lifecycle's last phase (gcs.runner.lifecycle.Phase.DONE): only outputs follow.
 FINAL_PHASES = ("DONE",)
-
-
-class UnixClock:
-    """Calendar seconds, to compare with tlog stamps (the link age)."""
-
-    def now(self) -> float:
-        return time.time()
 
 
 def read_metrics(run_dir: Path) -> dict[str, Any] | None:

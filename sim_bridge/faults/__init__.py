@@ -7,6 +7,7 @@ Configure with ``LinkFaults`` (one direction) inside a ``ProxyConfig``, run with
 See ``docs/reliability.md``.
 """
 
+from ..clock import Clock, ElapsedClock
 from .channel import Delivery, FaultChannel
 from .config import (
     DIRECTIONS,
@@ -18,20 +19,20 @@ from .config import (
     parse_address,
 )
 from .counters import FaultCounters
-from .proxy import Clock, LinkFaultProxy, WallClock
+from .proxy import LinkFaultProxy
 
 __all__ = [
     "DIRECTIONS",
     "DOWNLINK",
     "UPLINK",
     "Clock",
+    "ElapsedClock",
     "Delivery",
     "FaultChannel",
     "FaultCounters",
     "LinkFaultProxy",
     "LinkFaults",
     "ProxyConfig",
-    "WallClock",
     "faults_per_direction",
     "parse_address",
 ]

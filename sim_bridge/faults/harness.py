@@ -28,9 +28,10 @@ from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
+from ..clock import Clock, ElapsedClock
 from ..runtime.loop import REALTIME
 from .config import LinkFaults, ProxyConfig
-from .proxy import Clock, LinkFaultProxy, WallClock
+from .proxy import LinkFaultProxy
 from .vehicle import VehicleFault
 
 LOOPBACK = "127.0.0.1"
@@ -95,7 +96,7 @@ class FaultedBridge:
         if link_faults is not None and len(link_faults) != n:
             raise ValueError(f"link_faults: expected {n} (uplink, downlink) pairs")
         # the proxies' time: blackout windows count from its zero
-        self.clock: Clock = clock if clock is not None else WallClock()
+        self.clock: Clock = clock if clock is not None else ElapsedClock()
         self.proxies: list[LinkFaultProxy] = []
         remote = list(gcs_ports)
         if link_faults is not None:

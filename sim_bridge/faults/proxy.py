@@ -28,10 +28,9 @@ import math
 import select
 import socket
 import threading
-import time
 from collections.abc import Callable, Iterable
-from typing import Protocol
 
+from ..clock import Clock, ElapsedClock
 from .channel import FaultChannel
 from .config import DIRECTIONS, DOWNLINK, UPLINK, Address, ProxyConfig
 from .counters import FaultCounters
@@ -40,24 +39,10 @@ from .counters import FaultCounters
 _RECV_BUFFER = 65535
 
 
-class Clock(Protocol):
-    def now(self) -> float: ...
-
-
-class WallClock:
-    """Monotonic seconds since construction: the clock of the real-time mode."""
-
-    def __init__(self) -> None:
-        self._origin = time.monotonic()
-
-    def now(self) -> float:
-        return time.monotonic() - self._origin
-
-
 class LinkFaultProxy:
     """UDP proxy applying ``config.uplink`` and ``config.downlink`` faults.
 
-    ``clock`` defaults to a ``WallClock``. Sockets are bound in the constructor
+    ``clock`` defaults to an ``ElapsedClock``. Sockets are bound in the constructor
     (so ``listen_address`` is known at once, also with port 0); ``close()`` (or
     leaving a ``with`` block) stops the thread, closes them and drops what is
     still queued. Thread-safe: ``pump``, ``counters`` and ``stop`` may be called
@@ -72,7 +57,7 @@ class LinkFaultProxy:
         if clock is not None and not callable(getattr(clock, "now", None)):
             raise ValueError(f"clock: must have a now() method, got {clock!r}")
         self.config = config
-        self.clock: Clock = clock if clock is not None else WallClock()
+        self.clock: Clock = clock if clock is not None else ElapsedClock()
         self.channels = {
             UPLINK: FaultChannel(config.uplink, config.max_queue, salt=0),
             DOWNLINK: FaultChannel(config.downlink, config.max_queue, salt=1),

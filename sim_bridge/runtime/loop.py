@@ -13,7 +13,7 @@ from ..autopilot.mavlink_io import LinkCodec, MAVLinkMessage, mavlink
 from ..autopilot.messages import heartbeat
 from ..autopilot.rate_loop import RateLoopParams
 from ..autopilot.signing import SIGNING_EPOCH_UNIX_S, SigningConfig
-from ..clock import LockstepGate, WallClock
+from ..clock import LockstepGate, StepClock
 from ..physics import PhysicsParams
 from .config import LOCKSTEP_USER_COMMAND, BridgeConfig
 from .engine import Engine
@@ -55,7 +55,7 @@ class BridgeRuntime:
         self.time_source = time_source
         self.engine = Engine(config, physics, rate_loops, initial_state,
                              unix_epoch_us=int(time.time() * 1e6))
-        self.clock = WallClock(physics.dt, config.lockstep.free_run_rate if clock_mode == LOCKSTEP
+        self.clock = StepClock(physics.dt, config.lockstep.free_run_rate if clock_mode == LOCKSTEP
                                else 1.0, time_source)
         step_k = max(1, int(round(config.lockstep.step_s / physics.dt)))
         self.gate = LockstepGate(physics.n, step_k)

@@ -155,7 +155,7 @@ def test_arm_refusal_is_reported_in_px4_words(tmp_path) -> None:
                            initial={"ground_start": True})
 
     def unhealthy(runner) -> None:  # just before the ARM goes out: pre-arm checks fail
-        if runner.phase.value == "ARM" and runner._arm_todo:
+        if runner.phase.value == "ARM" and runner.arm_todo:
             ap = runner.bridge.engine.autopilots[0]
             assert ap.params.set("COM_OF_LOSS_T", 0.001)  # every keep-alive is now stale
 

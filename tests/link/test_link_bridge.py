@@ -7,8 +7,9 @@ import time
 import numpy as np
 import pytest
 from link_px4_peer import free_udp_port, pump_until
+from support.blocking import BlockingLink
 
-from gcs.link import GroundLink, LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
+from gcs.link import LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
 
 bridge_mod = pytest.importorskip("sim_bridge.bridge")
 presets = pytest.importorskip("sim_bridge.runtime.presets")
@@ -28,7 +29,7 @@ def two_on_ground():
             break
     setup = presets.ground_vehicles(2, port_base=base + 2, remote_base=base)
     bridge = bridge_mod.Bridge(*setup.args(), clock_mode=bridge_mod.REALTIME).start()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),
                                            VehicleEndpoint(f"udpin://:{base + 1}")),
                                  telemetry_timeout_s=0.3))
     yield bridge, link
@@ -98,7 +99,7 @@ def test_bridge_load_tracker_shares_vehicle_0_port_and_cables_match() -> None:
                                        tilt_deg=30.0)
     bridge = bridge_mod.Bridge(*setup.args(), clock_mode=bridge_mod.REALTIME).start()
     url = f"udpin://:{base}"
-    link = GroundLink(LinkConfig(
+    link = BlockingLink(LinkConfig(
         vehicles=tuple(VehicleEndpoint(f"udpin://:{base + i}") for i in range(3)),
         load_tracker=LoadTrackerEndpoint(url), telemetry_rates_hz={}))
     try:
@@ -126,7 +127,7 @@ def test_bridge_signed_link() -> None:
         base = free_udp_port()
     setup = presets.ground_vehicles(1, port_base=base + 1, remote_base=base, signing_key=key)
     bridge = bridge_mod.Bridge(*setup.args(), clock_mode=bridge_mod.REALTIME).start()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),),
                                  signing_key=key))
     try:
         report = link.connect(timeout_s=5.0)

@@ -8,6 +8,7 @@ import time
 import pytest
 from link_px4_peer import OFFBOARD, Px4Peer, free_udp_port
 from pymavlink.dialects.v20 import common as mavlink
+from support.blocking import BlockingLink
 
 from gcs.link import GroundLink, LinkConfig, VehicleEndpoint
 
@@ -16,7 +17,7 @@ from gcs.link import GroundLink, LinkConfig, VehicleEndpoint
 def one():
     g = free_udp_port()
     peer = Px4Peer(1, 0, g, telemetry_hz=20).start()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
                                  telemetry_rates_hz={}, request_autopilot_version=False))
     report = link.connect(timeout_s=3.0)
     assert report.ok, str(report)
@@ -122,7 +123,7 @@ def test_commands_queue_one_at_a_time_and_all_complete(one) -> None:
 def test_duplicate_ack_does_not_answer_the_next_identical_command(dedupe_s: float) -> None:
     g = free_udp_port()
     peer = Px4Peer(1, 0, g, telemetry_hz=20).start()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
                                  telemetry_rates_hz={}, request_autopilot_version=False,
                                  ack_dedupe_s=dedupe_s))
     try:
@@ -143,7 +144,7 @@ def test_a_stalled_clock_cannot_hang_a_blocking_command() -> None:
 
     g = free_udp_port()
     peer = Px4Peer(1, 0, g, telemetry_hz=20).start()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
                                  telemetry_rates_hz={}, request_autopilot_version=False,
                                  command_timeout_s=0.05, command_retries=1,
                                  command_in_progress_timeout_s=0.1), clock=ManualClock())
@@ -169,7 +170,7 @@ def test_thrust_in_newtons_goes_through_the_vehicle_thrust_model() -> None:
     g = free_udp_port()
     peer = Px4Peer(1, 0, g, telemetry_hz=20).start()
     model = ThrustModel(max_thrust_n=20.0, thr_mdl_fac=0.5)
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}",
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}",
                                                            thrust_model=model),),
                                  telemetry_rates_hz={}, request_autopilot_version=False))
     try:
@@ -184,7 +185,7 @@ def test_thrust_in_newtons_goes_through_the_vehicle_thrust_model() -> None:
         assert abs(20.0 * (0.5 * u * u + 0.5 * u) - 9.0) < 1e-4
         assert (sp.body_roll_rate, sp.body_yaw_rate) == pytest.approx((0.1, 0.3))
         with pytest.raises(ValueError, match=r"^vehicles\[0\]\.thrust_model"):
-            GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),))
+            BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),))
                        ).send_rates_thrust_n(0, (0, 0, 0), 1.0)
     finally:
         link.close()

@@ -7,12 +7,13 @@ import time
 import pytest
 from link_px4_peer import Px4Peer, free_udp_port
 from pymavlink.dialects.v20 import common as mavlink
+from support.blocking import BlockingLink
 
 from gcs.link import GroundLink, LinkConfig, LinkError, VehicleEndpoint
 
 
 def _link(*vehicles: VehicleEndpoint, **kw) -> GroundLink:
-    return GroundLink(LinkConfig(vehicles=vehicles, **kw))
+    return BlockingLink(LinkConfig(vehicles=vehicles, **kw))
 
 
 def test_two_vehicles_on_their_own_ports_are_discovered_and_set_up() -> None:

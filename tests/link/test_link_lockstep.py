@@ -7,9 +7,10 @@ import time
 
 import pytest
 from link_px4_peer import Px4Peer, free_udp_port
+from support.blocking import BlockingLink
+from support.lockstep_client import Lockstep, LockstepClock, LockstepSettings
 
-from gcs.link import GroundLink, LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
-from gcs.link.lockstep import Lockstep, LockstepClock, LockstepSettings
+from gcs.link import LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
 
 bridge_mod = pytest.importorskip("sim_bridge.bridge")
 presets = pytest.importorskip("sim_bridge.runtime.presets")
@@ -28,7 +29,7 @@ def lockstep_pair():
     setup = presets.ground_vehicles(2, port_base=base + 2, remote_base=base)
     bridge = bridge_mod.Bridge(*setup.args(), clock_mode=bridge_mod.LOCKSTEP).start()
     clock = LockstepClock()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),
                                            VehicleEndpoint(f"udpin://:{base + 1}")),
                                  telemetry_rates_hz={"LOCAL_POSITION_NED": 100.0,
                                                      "ATTITUDE_QUATERNION": 100.0},
@@ -106,7 +107,7 @@ def test_tracker_frames_precede_the_markers() -> None:
                                        mocap_port=mocap)
     bridge = bridge_mod.Bridge(*setup.args(), clock_mode=bridge_mod.LOCKSTEP).start()
     clock = LockstepClock()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),
                                            VehicleEndpoint(f"udpin://:{base + 1}")),
                                  load_tracker=LoadTrackerEndpoint(f"udpin://:{base}"),
                                  telemetry_rates_hz={}), clock=clock)
@@ -131,7 +132,7 @@ def test_a_peer_without_lockstep_is_reported_not_waited_for_forever() -> None:
     g = free_udp_port()
     peer = Px4Peer(1, 0, g).start()
     clock = LockstepClock()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
                                  telemetry_rates_hz={}, request_autopilot_version=False),
                       clock=clock)
     ls = Lockstep(link, clock, LockstepSettings(marker_timeout_s=0.3))
@@ -160,7 +161,7 @@ def test_lockstep_resumes_after_the_bridge_fell_back_to_real_time() -> None:
     setup.config = replace(setup.config, lockstep=LockstepConfig(client_timeout_s=0.5))
     bridge = bridge_mod.Bridge(*setup.args(), clock_mode=bridge_mod.LOCKSTEP).start()
     clock = LockstepClock()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),),
                                  telemetry_rates_hz={}), clock=clock)
     ls = Lockstep(link, clock, LockstepSettings(marker_timeout_s=0.3))
     try:

@@ -7,8 +7,9 @@ import time
 
 import pytest
 from link_px4_peer import free_udp_port
+from support.blocking import BlockingLink
 
-from gcs.link import GroundLink, LinkConfig, VehicleEndpoint
+from gcs.link import LinkConfig, VehicleEndpoint
 
 bridge_mod = pytest.importorskip("sim_bridge.bridge")
 presets = pytest.importorskip("sim_bridge.runtime.presets")
@@ -24,7 +25,7 @@ def test_commands_get_through_a_lossy_link_by_retrying() -> None:
         listen=("127.0.0.1", proxy_port), forward=("127.0.0.1", vehicle_port),
         uplink=faults.LinkFaults(loss=0.3, seed=4),
         downlink=faults.LinkFaults(loss=0.1, seed=5))).start()
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpout://127.0.0.1:{proxy_port}"),),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpout://127.0.0.1:{proxy_port}"),),
                                  telemetry_rates_hz={}, command_retries=5))
     try:
         report = link.connect(timeout_s=5.0)

@@ -8,8 +8,9 @@ import time
 import numpy as np
 from link_px4_peer import Px4Peer, TrackerPeer, free_udp_port, pump_until
 from pymavlink.dialects.v20 import common as mavlink
+from support.blocking import BlockingLink
 
-from gcs.link import GroundLink, LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
+from gcs.link import LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
 
 
 def test_snapshot_gives_vehicles_load_and_cables_in_one_frame() -> None:
@@ -25,7 +26,7 @@ def test_snapshot_gives_vehicles_load_and_cables_in_one_frame() -> None:
                                VehicleEndpoint(f"udpin://:{g1}", local_origin_ned=(0, -1.0, 0))),
                      load_tracker=LoadTrackerEndpoint(f"udpin://:{gt}"),
                      telemetry_rates_hz={}, request_autopilot_version=False)
-    link = GroundLink(cfg)
+    link = BlockingLink(cfg)
     try:
         report = link.connect(timeout_s=3.0)
         assert report.ok, str(report)
@@ -57,7 +58,7 @@ def test_a_silent_vehicle_goes_stale_and_comes_back() -> None:
     cfg = LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g0}"), VehicleEndpoint(
         f"udpin://:{g1}")), telemetry_rates_hz={}, request_autopilot_version=False,
         telemetry_timeout_s=0.2)
-    link = GroundLink(cfg)
+    link = BlockingLink(cfg)
     try:
         assert link.connect(timeout_s=3.0).ok
         assert pump_until(link, lambda: link.snapshot().ok)
@@ -81,7 +82,7 @@ def test_tracker_rejects_non_mocap_odometry_and_is_stale_without_it() -> None:
     cfg = LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
                      load_tracker=LoadTrackerEndpoint(f"udpin://:{gt}"),
                      telemetry_rates_hz={}, request_autopilot_version=False)
-    link = GroundLink(cfg)
+    link = BlockingLink(cfg)
     try:
         assert link.connect(timeout_s=3.0).ok  # its heartbeat/odometry was heard
         assert pump_until(link, lambda: link.load.rejected > 5)
@@ -100,7 +101,7 @@ def test_staleness_follows_the_given_clock_not_the_wall() -> None:
     g = free_udp_port()
     peer = Px4Peer(1, 0, g, telemetry_hz=50).start()
     clock = ManualClock(100.0)
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
                                  telemetry_rates_hz={}, request_autopilot_version=False,
                                  telemetry_timeout_s=0.5), clock=clock)
     try:

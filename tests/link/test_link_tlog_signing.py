@@ -11,6 +11,7 @@ from pathlib import Path
 
 from link_px4_peer import Px4Peer, free_udp_port
 from pymavlink import mavutil
+from support.blocking import BlockingLink
 
 from gcs.link import GroundLink, LinkConfig, VehicleEndpoint
 
@@ -29,7 +30,7 @@ def test_tlog_holds_every_frame_in_and_out_and_reads_back(tmp_path: Path) -> Non
     g = free_udp_port()
     peer = Px4Peer(1, 0, g, telemetry_hz=50).start()
     tlog = tmp_path / "run" / "flight.tlog"
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g}"),),
                                  telemetry_rates_hz={}, tlog_path=tlog))
     try:
         assert link.connect(timeout_s=3.0).ok
@@ -65,7 +66,7 @@ def test_signed_link_talks_to_a_keyed_peer_and_drops_unsigned_telemetry(tmp_path
     keyed = Px4Peer(1, 0, g1, telemetry_hz=50, signing_key=KEY).start()
     plain = Px4Peer(2, 0, g2, telemetry_hz=50).start()
     tlog = tmp_path / "flight.tlog"
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g1}"),
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{g1}"),
                                            VehicleEndpoint(f"udpin://:{g2}")),
                                  telemetry_rates_hz={}, request_autopilot_version=False,
                                  signing_key=KEY, tlog_path=tlog))
@@ -104,7 +105,7 @@ def test_signing_timestamps_are_monotonic_and_follow_calendar_time() -> None:
     vehicle.bind(("127.0.0.1", 0))
     vehicle.settimeout(2.0)
     unix = ManualClock(1.8e9)
-    link = GroundLink(LinkConfig(vehicles=(VehicleEndpoint(
+    link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(
         f"udpout://127.0.0.1:{vehicle.getsockname()[1]}", sysid=1),), signing_key=KEY),
         unix_clock=unix)
 

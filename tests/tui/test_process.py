@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from gcs.runner.clock import ManualClock
+from gcs.clock import ManualClock
 from gcs.tui.process import AbortPolicy, FlightProcess, RunRequest
 
 _STUBBORN = """

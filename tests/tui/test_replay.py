@@ -9,8 +9,8 @@ from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from gcs.clock import ManualClock
 from gcs.link.px4_modes import custom_mode
-from gcs.runner.clock import ManualClock
 from gcs.tui.model import RunModel
 from gcs.tui.sources import ReplaySettings, ReplaySource, past_runs, run_shape
 

@@ -1,4 +1,11 @@
-"""Clock objects the link reads time from (logic never calls time.time())."""
+"""The ground station's clocks, the one place it reads time (logic takes a clock object
+and never calls ``time`` itself).
+
+``WallClock``: monotonic seconds, the run's clock against real vehicles and the bound of
+every blocking wait. ``UnixClock``: calendar seconds, for tlog stamps and signing
+timestamps only. ``ManualClock``: moves only when told, the lockstep pacer's clock (set
+from the bridge's step markers) and the clock of tests and replays.
+(``sim_bridge`` keeps its own clocks: it shares no code with the ground station.)"""
 
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ COMMAND_ACK {command 31011, ACCEPTED, progress 100, result_param2 = time_boot_ms
 the end of the step}. One step per round trip:
 
     clock = LockstepClock()
-    link = GroundLink(cfg, clock=clock)
+    link = BlockingLink(cfg, clock=clock)
     lockstep = Lockstep(link, clock, LockstepSettings())
     link.connect(10.0); lockstep.enable()
     while flying:
@@ -28,13 +28,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .commands import CommandResult
-from .discovery import DiscoveryReport
-from .ground_link import GroundLink
-from .mav import MAVLinkMessage, mavlink
-from .vehicle import VehicleLink
+from gcs.link.commands import CommandResult
+from gcs.link.discovery import DiscoveryReport
+from gcs.link.ground_link import GroundLink
+from gcs.link.mav import MAVLinkMessage, mavlink
+from gcs.link.vehicle import VehicleLink
+from gcs.runner.pacing import LOCKSTEP_COMMAND
 
-LOCKSTEP_COMMAND = 31011  # MAV_CMD_USER_2, as the bridge defines it
 STEP, GATE, UNGATE = 2.0, 1.0, 0.0
 MARKER_PROGRESS = 100
 
