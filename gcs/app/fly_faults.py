@@ -184,12 +184,12 @@ class FaultedLockstepPacer(LockstepPacer):
         # every vehicle gets the exempt tick (set()): a lost setpoint must not stop time
         super().end_cycle(_PumpingLink(link, self.rig, t, t + self.step_s), set())
         self.rig.pump(self.clock.now(), (DOWNLINK,))  # what is due now, before the next compute
-        link.poll()
+        link.receive()
 
 
 class _PumpingLink:
-    """The ground link as ``LockstepPacer.end_cycle`` sees it: its first poll sends the
-    cycle's setpoints and ticks through the proxies, later ones the step's telemetry
+    """The ground link as ``LockstepPacer.end_cycle`` sees it: its first receive sends
+    the cycle's setpoints and ticks through the proxies, later ones the step's telemetry
     (stamped at the step's end); waits also wake on the proxies' sockets."""
 
     def __init__(self, link: GroundLink, rig: FaultRig, t: float, end_of_step: float) -> None:
@@ -199,13 +199,16 @@ class _PumpingLink:
         self.sent = False
         self.socks = [s for p in rig.proxies for s in (p._ground_sock, p._vehicle_sock)]
 
-    def poll(self) -> None:
+    def send_due(self) -> None:
+        self.link.send_due()
+
+    def receive(self) -> None:
         if not self.sent:
             self.rig.pump(self.t, (UPLINK, DOWNLINK))
             self.sent = True
         else:
             self.rig.pump(self.end_of_step, (DOWNLINK,))
-        self.link.poll()
+        self.link.receive()
 
     def wait_readable(self, timeout_s: float) -> bool:
         r, _, _ = select.select(self.socks, [], [], max(timeout_s, 0.0))
