@@ -16,10 +16,10 @@ from typing import Any
 
 from gcs.clock import Clock, UnixClock
 from gcs.exit_codes import MEANING as EXIT_MEANING
-from gcs.exit_codes import FlightProcess
 
 from .followers import CsvFollower, JsonlFollower, TlogFollower, TlogRecord
 from .model import RunModel, event_time, shown_column
+from .process import FlightProcess
 from .tails import LineTail
 
 TIMESERIES, EVENTS, TLOG, METRICS = "timeseries.csv", "events.jsonl", "flight.tlog", "metrics.json"
