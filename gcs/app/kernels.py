@@ -30,7 +30,8 @@ from typing import Any
 import numpy as np
 from numba.core import event
 
-from gcs.runner.cycle import ControlCycle, Measurement, NominalReference
+from gcs.link.snapshot import Measurements
+from gcs.runner.cycle import ControlCycle, NominalReference
 
 WARM_CYCLES = 2  # the second cycle takes the paths that need a previous command
 
@@ -71,7 +72,7 @@ def counting_compiles(on_first: Callable[[], None] | None = None) -> Iterator[Co
 
 
 def nominal_measurement(t: float, trajectory: Any, flat_model: Any, n: int,
-                        has_load: bool) -> Measurement:
+                        has_load: bool) -> Measurements:
     """The mission's nominal state at ``t``: load (or vehicles) on the reference, vehicles
     at their nominal positions (eq. 1 on the flat map), level, at rest in rotation."""
     jet = np.asarray(trajectory.jet(t), dtype=float)
@@ -81,7 +82,7 @@ def nominal_measurement(t: float, trajectory: Any, flat_model: Any, n: int,
     else:
         x_Q = np.tile(x_ld, (n, 1))
     quat = np.tile(np.array([1.0, 0.0, 0.0, 0.0]), (n, 1))
-    return Measurement(t=t, x_quads=np.ascontiguousarray(x_Q), v_quads=np.tile(v_ld, (n, 1)),
+    return Measurements(t=t, x_Q=np.ascontiguousarray(x_Q), v_Q=np.tile(v_ld, (n, 1)),
                        quat=quat, omega=np.zeros((n, 3)),
                        x_l=x_ld if has_load else None, v_l=v_ld if has_load else None)
 

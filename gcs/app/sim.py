@@ -8,12 +8,14 @@ function call. Everything the cycle does is ``gcs.runner.cycle`` (shared with
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from gcs.clock import Clock
 from gcs.control.output import fast_frozen
-from gcs.runner.cycle import ControlCycle, Measurement, Setpoints
+from gcs.link.snapshot import Measurements
+from gcs.runner.cycle import ControlCycle, Setpoints
 from gcs.runner.interrupts import CtrlC
 from sim_bridge.physics import NonFiniteStateError, SlackCableError
 
@@ -38,12 +40,16 @@ class SimResult:
     cycles: int
 
 
-def measure(plant: object) -> Measurement:
-    """The plant's true state as a Measurement (perfect sensing in ``sim``)."""
+_NO_AGES: Mapping[str, float] = MappingProxyType({})  # the plant has no link
+
+
+def measure(plant: object) -> Measurements:
+    """The plant's true state as the Measurements (perfect sensing in ``sim``)."""
     x_quads, v_quads, quat, omega, x_l, v_l = plant.snapshot()  # one compiled copy
-    return fast_frozen(Measurement, t=plant.time, x_quads=x_quads, v_quads=v_quads, quat=quat,
+    return fast_frozen(Measurements, t=plant.time, x_Q=x_quads, v_Q=v_quads, quat=quat,
                        omega=omega, x_l=x_l, v_l=v_l,
-                       tensions=plant.tensions if plant.physics.has_load else None)
+                       tensions=plant.tensions if plant.physics.has_load else None,
+                       ages=_NO_AGES, stale=())
 
 
 def apply(plant: object, sp: Setpoints, ideal_thrust: bool) -> None:

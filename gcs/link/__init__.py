@@ -23,7 +23,7 @@ from .discovery import DiscoveryReport, LinkError, TrackerReport, VehicleReport
 from .ground_link import GroundLink
 from .px4_modes import custom_mode, mode_name
 from .setpoints import RatesThrust
-from .snapshot import Measurements, cable_directions
+from .snapshot import Measurements
 from .statustext import StatusText
 from .thrust_model import ThrustModel
 
@@ -32,6 +32,6 @@ __all__ = [
     "LinkConfig",
     "LinkError", "LoadTrackerEndpoint", "ManualClock", "Measurements", "PendingCommand",
     "RatesThrust", "StatusText", "ThrustModel", "TrackerReport", "UnixClock", "VehicleEndpoint",
-    "VehicleReport", "WallClock", "cable_directions", "custom_mode", "mode_name", "parse_url",
+    "VehicleReport", "WallClock", "custom_mode", "mode_name", "parse_url",
     "sitl_vehicle_url",
 ]

@@ -320,7 +320,7 @@ class GroundLink:
     # -- setpoints ----------------------------------------------------------------
     def send_rates_thrust(self, i: int, rates: Sequence[float], thrust: float) -> bool:
         """SET_ATTITUDE_TARGET (type_mask 128): body rates FRD rad/s, normalized thrust
-        0..1 (clipped; ``vehicles[i].last_setpoint`` records saturation). False if the
+        in [0, 1] (ValueError outside it: ``ThrustModel.normalized`` clips). False if the
         vehicle has no known address yet."""
         v = self._vehicle(i)
         sp = make_rates_thrust(rates, thrust)

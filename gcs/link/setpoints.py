@@ -19,27 +19,22 @@ _IDENTITY_Q = (1.0, 0.0, 0.0, 0.0)
 
 @dataclass(frozen=True)
 class RatesThrust:
-    """A validated setpoint: body rates FRD rad/s, normalized thrust in [0, 1].
-
-    saturated: True when the requested thrust was outside [0, 1] and was clipped
-    (PX4 would clip too; the runner may count it).
-    """
+    """A validated setpoint: body rates FRD rad/s, normalized thrust in [0, 1]."""
 
     rates: tuple[float, float, float]
     thrust: float
-    saturated: bool = False
 
 
 def make_rates_thrust(rates: Sequence[float], thrust: float) -> RatesThrust:
-    """Validate rates (3 finite) and thrust (finite), clipping thrust to [0, 1]."""
+    """Validate rates (3 finite) and thrust (in [0, 1]). Thrust is normalized and clipped
+    in one place, the vehicle's ``ThrustModel``; a value outside [0, 1] here is a bug."""
     r = tuple(float(x) for x in rates)
     if len(r) != 3 or not all(math.isfinite(x) for x in r):
         raise ValueError(f"rates: expected 3 finite body rates (rad/s), got {rates!r}")
     th = float(thrust)
-    if not math.isfinite(th):
-        raise ValueError(f"thrust: must be finite, got {thrust!r}")
-    clipped = min(max(th, 0.0), 1.0)
-    return RatesThrust((r[0], r[1], r[2]), clipped, clipped != th)
+    if not 0.0 <= th <= 1.0:  # NaN fails too
+        raise ValueError(f"thrust: normalized thrust must be in [0, 1], got {thrust!r}")
+    return RatesThrust((r[0], r[1], r[2]), th)
 
 
 def attitude_target_message(sp: RatesThrust, time_boot_ms: int, target_system: int,

@@ -3,7 +3,7 @@
 measurements -> ``ControllerState`` -> controller -> setpoints (body rates, thrust
 in newtons and normalized through each vehicle's thrust model, thrust vectors) ->
 log row -> safety monitor. The transport (in-process plant or MAVLink) only
-gathers a ``Measurement`` and applies the ``Setpoints``.
+gathers the ``gcs.link.Measurements`` and applies the ``Setpoints``.
 """
 
 from __future__ import annotations
@@ -20,35 +20,13 @@ from gcs.control.output import fast_frozen
 from gcs.control.state_kernel import rotations_into
 from gcs.flatness import FlatModel, forward
 from gcs.flatness.frame import cable_targets_k
+from gcs.link.snapshot import Measurements
 from gcs.link.thrust_model import ThrustModel
 from gcs.trajectory import Trajectory
 
 from .latency import LatencyCompensator
 from .monitor import SafetyMonitor
 from .recorder import CycleRecord, Recorder
-
-
-@dataclass(frozen=True)
-class Measurement:
-    """What the transport knows at time ``t`` (s), NED / body FRD, SI.
-
-    x_quads, v_quads: (n, 3) vehicle positions, velocities. quat: (n, 4) (w, x, y, z) body
-    -> NED. omega: (n, 3) body rates. x_l, v_l: (3,) load (None without a load).
-    tensions: (n,) cable tensions if measured (the simulator knows them), else None.
-    """
-
-    t: float
-    x_quads: np.ndarray
-    v_quads: np.ndarray
-    quat: np.ndarray
-    omega: np.ndarray
-    x_l: np.ndarray | None = None
-    v_l: np.ndarray | None = None
-    tensions: np.ndarray | None = None
-
-    @property
-    def n(self) -> int:
-        return self.x_quads.shape[0]
 
 
 @dataclass(frozen=True)
@@ -174,13 +152,13 @@ class ControlCycle:
         self.recorder = recorder
         self.monitor = monitor
 
-    def controller_state(self, m: Measurement, R: np.ndarray | None = None) -> ControllerState:
+    def controller_state(self, m: Measurements, R: np.ndarray | None = None) -> ControllerState:
         R = rotations(m.quat) if R is None else R
         if m.x_l is None:
-            return ControllerState.from_vehicles(m.t, m.x_quads, m.v_quads, R, m.omega)
-        return ControllerState.from_positions(m.t, m.x_l, m.v_l, m.x_quads, m.v_quads, R, m.omega)
+            return ControllerState.from_vehicles(m.t, m.x_Q, m.v_Q, R, m.omega)
+        return ControllerState.from_positions(m.t, m.x_l, m.v_l, m.x_Q, m.v_Q, R, m.omega)
 
-    def step(self, m: Measurement) -> CycleResult:
+    def step(self, m: Measurements) -> CycleResult:
         R = rotations(m.quat)
         state = self.controller_state(m, R)
         if self.compensator is not None:
@@ -204,13 +182,13 @@ class ControlCycle:
             x_quad_ref = np.tile(x_ld, (m.n, 1))
         else:  # no flat model given: the controller's (at its evaluation time)
             x_quad_ref = np.asarray(out.reference.x_Qd, dtype=float)
-        tracked = m.x_l if m.x_l is not None else m.x_quads[0]
+        tracked = m.x_l if m.x_l is not None else m.x_Q[0]
         tensions = m.tensions if m.tensions is not None else np.full(m.n, np.nan)
         lyap = out.lyapunov
         record = fast_frozen(
             CycleRecord, t=m.t, x_l=np.asarray(tracked, dtype=float), x_ld=x_ld, tensions=tensions,
             thrust_n=thrust_n, thrust_normalized=normalized, body_rates=sp.body_rates,
-            x_quad=m.x_quads, x_quad_ref=x_quad_ref,
+            x_quad=m.x_Q, x_quad_ref=x_quad_ref,
             tilt_deg=tilt_deg(R),
             lyapunov=(lyap.load, lyap.cable, lyap.inner, lyap.total),
         )

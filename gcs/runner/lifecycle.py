@@ -26,7 +26,7 @@ from gcs.link import GroundLink, Measurements, PendingCommand
 from gcs.link.mav import MAVLinkMessage
 
 from .abort import AbortSequence
-from .cycle import ControlCycle, Measurement
+from .cycle import ControlCycle
 from .events import EventLog
 from .fly_monitors import FlyMonitor
 from .lifecycle_types import MONITORED, FlyPlan, FlyResult, Phase
@@ -186,14 +186,10 @@ class FlightRunner:
         return reason
 
     # -- setpoints --------------------------------------------------------------------
-    def _measurement(self, m: Measurements, tau: float) -> Measurement:
-        return Measurement(t=tau, x_quads=m.x_Q, v_quads=m.v_Q, quat=m.quat, omega=m.omega,
-                           x_l=m.x_l, v_l=m.v_l)
-
     def stream_cycle(self, m: Measurements, cycle: ControlCycle, tau: float, ticked: set[int],
                 check: bool) -> None:
         try:
-            res = cycle.step(self._measurement(m, tau))
+            res = cycle.step(m.at(tau))
         except (ValueError, ArithmeticError) as exc:
             self.start_abort(f"controller failed at tau = {tau:.3f} s: {exc}")
             return

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from .cycle import Measurement
+    from gcs.link.snapshot import Measurements
+
     from .recorder import CycleRecord
 
 
@@ -54,7 +55,7 @@ class SafetyMonitor:
         lo_x, lo_y, floor = self._fence_hi
         self._fence_hi = (lo_x, lo_y, max(floor, max(standing_z) + GROUND_FENCE_MARGIN_M))
 
-    def check(self, m: Measurement, rec: CycleRecord) -> str | None:
+    def check(self, m: Measurements, rec: CycleRecord) -> str | None:
         lim = self.limits
         t = m.t
         # plain floats: n is small and this runs every cycle
@@ -83,7 +84,7 @@ class SafetyMonitor:
                     f"at t = {t:.3f} s")
         if self._fence_lo is not None:
             bodies = [] if m.x_l is None else [("load", m.x_l.tolist())]
-            bodies += [(f"vehicle {i}", x) for i, x in enumerate(m.x_quads.tolist())]
+            bodies += [(f"vehicle {i}", x) for i, x in enumerate(m.x_Q.tolist())]
             lo, hi = self._fence_lo, self._fence_hi
             for name, x in bodies:
                 if not all(lo[a] <= x[a] <= hi[a] for a in range(3)):

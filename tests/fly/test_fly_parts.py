@@ -38,7 +38,7 @@ def test_takeoff_segment_starts_at_rest_and_joins_the_reference_c5() -> None:
 def _meas(x_l, x_Q, ages=None) -> Measurements:
     n = len(x_Q)
     return Measurements(0.0, np.tile([1.0, 0, 0, 0], (n, 1)), np.zeros((n, 3)), np.array(x_Q),
-                        np.zeros((n, 3)), np.array(x_l), np.zeros(3), None, None,
+                        np.zeros((n, 3)), np.array(x_l), np.zeros(3), None,
                         ages or {"load": 0.0, "a.position": 0.0, "b.position": 0.0})
 
 
@@ -59,12 +59,12 @@ def test_slack_cable_by_length_on_fresh_data_and_by_tension_both_sustained() -> 
                                         slack_time_s=0.0, gap_s=0.05), EventLog())
     lagging = Measurements(0.0, np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)),
                            np.array([[0.0, 0.0, -0.94]]), np.array([[0.0, 0.0, -3.0]]),
-                           np.zeros(3), np.zeros(3), None, None,
+                           np.zeros(3), np.zeros(3), None,
                            {"load": 0.0, "a.position": 0.02})
     assert mon.check_cables(0.0, lagging, None, ["a"]) is None
     stale = Measurements(0.0, np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)),
                          np.array([[0.0, 0.0, -0.7]]), np.zeros((1, 3)), np.zeros(3),
-                         np.zeros(3), None, None, {"load": 0.0, "a.position": 0.3})
+                         np.zeros(3), None, {"load": 0.0, "a.position": 0.3})
     assert mon.check_cables(0.0, stale, None, ["a"]) is None  # the link monitor's job
     mon = FlyMonitor(FlyMonitorSettings(cable_lengths=(1.0, 1.0), min_tension_n=0.5,
                                         slack_time_s=0.2, gap_s=0.05), EventLog())

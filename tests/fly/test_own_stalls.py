@@ -55,7 +55,7 @@ def test_watch_records_a_stall_and_when_the_ground_station_looked_again() -> Non
 def test_link_monitor_judges_silence_only_over_the_time_it_was_looking(tmp_path) -> None:
     mon = FlyMonitor(FlyMonitorSettings(telemetry_timeout_s=0.5), EventLog(tmp_path / "e"))
     m = Measurements(10.0, np.tile([1.0, 0, 0, 0], (1, 1)), np.zeros((1, 3)), np.zeros((1, 3)),
-                     np.zeros((1, 3)), np.zeros(3), np.zeros(3), None, None,
+                     np.zeros((1, 3)), np.zeros(3), np.zeros(3), None,
                      {"load": 7.0, "a.attitude": 7.0, "a.position": 7.0})
 
     class _V:

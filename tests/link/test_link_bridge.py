@@ -111,9 +111,10 @@ def test_bridge_load_tracker_shares_vehicle_0_port_and_cables_match() -> None:
         az = 2 * np.pi * np.arange(3) / 3
         q_expected = np.column_stack([-np.sin(tilt) * np.cos(az), -np.sin(tilt) * np.sin(az),
                                       np.full(3, np.cos(tilt))])
-        assert np.allclose(m.q, q_expected, atol=0.02), m.q
+        state = m.controller_state()
+        assert np.allclose(state.q, q_expected, atol=0.02), state.q
         assert np.allclose(np.linalg.norm(m.x_l - m.x_Q, axis=1), 1.0, atol=0.02)
-        assert np.all(np.abs(m.dq) < 0.2)
+        assert np.all(np.abs(state.dq) < 0.2)
         assert link.load.found and link.load.rejected == 0
     finally:
         link.close()

@@ -35,15 +35,15 @@ def test_snapshot_gives_vehicles_load_and_cables_in_one_frame() -> None:
         assert np.allclose(m.quat[0], quat) and np.allclose(m.omega[0], [0.01, 0.02, 0.03])
         assert np.allclose(m.x_Q, [[0.5, 0.0, -1.0], [0.0, -1.0, -1.0]])
         assert np.allclose(m.v_Q[0], [0.2, 0, 0]) and np.allclose(m.x_l, 0.0)
-        rel = m.x_l - m.x_Q
-        assert np.allclose(m.q, rel / np.linalg.norm(rel, axis=1)[:, None])
-        # dq: relative velocity over distance, projected on the tangent plane
-        d0 = np.linalg.norm(rel[0])
-        dr = (m.v_l - m.v_Q[0]) / d0
-        assert np.allclose(m.dq[0], dr - (dr @ m.q[0]) * m.q[0])
         assert set(m.ages) == {"vehicle 0.attitude", "vehicle 0.position", "vehicle 1.attitude",
                                "vehicle 1.position", "load"}
         state = m.controller_state()
+        rel = m.x_l - m.x_Q
+        assert np.allclose(state.q, rel / np.linalg.norm(rel, axis=1)[:, None])
+        # dq: relative velocity over distance, projected on the tangent plane
+        d0 = np.linalg.norm(rel[0])
+        dr = (m.v_l - m.v_Q[0]) / d0
+        assert np.allclose(state.dq[0], dr - (dr @ state.q[0]) * state.q[0])
         assert state.n == 2 and state.has_load
         assert np.allclose(state.R[0][:, 0], [math.cos(yaw), math.sin(yaw), 0.0])
     finally:

@@ -12,7 +12,6 @@ from pymavlink.dialects.v20 import common as mavlink
 from gcs.link import LinkConfig, LoadTrackerEndpoint, VehicleEndpoint, parse_url
 from gcs.link.px4_modes import custom_mode, mode_name, set_mode_params
 from gcs.link.setpoints import make_rates_thrust
-from gcs.link.snapshot import cable_directions
 from gcs.link.statustext import StatusTextAssembler
 from gcs.link.telemetry import decode_odometry, quat_rotate
 
@@ -103,25 +102,41 @@ def test_statustext_chunks_reassemble_and_lose_the_tab() -> None:
     assert late.text == "x" * 50
 
 
+def _cables(x_l, v_l, x_Q, v_Q):
+    """(q, dq) as a control cycle gets them from a link's measurements: the one place
+    they are computed, ``ControllerState.from_positions``."""
+    from gcs.link import Measurements
+
+    n = x_Q.shape[0]
+    m = Measurements(0.0, np.tile([1.0, 0, 0, 0], (n, 1)), np.zeros((n, 3)), x_Q, v_Q, x_l, v_l)
+    state = m.controller_state()
+    return state.q, state.dq
+
+
 def test_cable_directions_match_the_time_derivative_of_q() -> None:
     rng = np.random.default_rng(3)
     x_l, v_l = rng.normal(size=3), rng.normal(size=3)
     x_Q, v_Q = rng.normal(size=(3, 3)) + np.array([0, 0, -2.0]), rng.normal(size=(3, 3))
-    q, dq = cable_directions(x_l, v_l, x_Q, v_Q)
+    q, dq = _cables(x_l, v_l, x_Q, v_Q)
     assert np.allclose(np.linalg.norm(q, axis=1), 1.0)
     h = 1e-6
-    q_p, _ = cable_directions(x_l + h * v_l, v_l, x_Q + h * v_Q, v_Q)
-    q_m, _ = cable_directions(x_l - h * v_l, v_l, x_Q - h * v_Q, v_Q)
+    q_p, _ = _cables(x_l + h * v_l, v_l, x_Q + h * v_Q, v_Q)
+    q_m, _ = _cables(x_l - h * v_l, v_l, x_Q - h * v_Q, v_Q)
     assert np.allclose(dq, (q_p - q_m) / (2 * h), atol=1e-6)
     assert np.allclose(np.sum(q * dq, axis=1), 0.0, atol=1e-12)  # tangent to S2
     with pytest.raises(ValueError, match="^x_Q"):
-        cable_directions(x_l, v_l, np.tile(x_l, (2, 1)), v_Q[:2])
+        _cables(x_l, v_l, np.tile(x_l, (2, 1)), v_Q[:2])
 
 
-def test_setpoint_validation_and_clipping() -> None:
-    sp = make_rates_thrust((0.1, -0.2, 0.3), 1.4)
-    assert sp.thrust == 1.0 and sp.saturated and sp.rates == (0.1, -0.2, 0.3)
-    assert not make_rates_thrust((0, 0, 0), 0.5).saturated
+def test_setpoint_validation() -> None:
+    sp = make_rates_thrust((0.1, -0.2, 0.3), 1.0)
+    assert sp.thrust == 1.0 and sp.rates == (0.1, -0.2, 0.3)
+    with pytest.raises(ValueError, match="^thrust"):  # clipping is the thrust model's
+        make_rates_thrust((0.0, 0.0, 0.0), 1.4)
+    with pytest.raises(ValueError, match="^thrust"):
+        make_rates_thrust((0.0, 0.0, 0.0), -0.01)
+    with pytest.raises(ValueError, match="^thrust"):
+        make_rates_thrust((0.0, 0.0, 0.0), math.nan)
     with pytest.raises(ValueError, match="^rates"):
         make_rates_thrust((0.0, math.nan, 0.0), 0.5)
     with pytest.raises(ValueError, match="^rates"):

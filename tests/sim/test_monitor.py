@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gcs.runner.cycle import Measurement
+from gcs.link import Measurements
 from gcs.runner.monitor import SafetyLimits, SafetyMonitor
 from gcs.runner.recorder import CycleRecord
 
@@ -16,9 +16,9 @@ LIMITS = SafetyLimits(max_tilt_deg=45.0, min_tension_n=0.5, max_thrust_n=(30.0, 
 def _case(t=1.0, tensions=(3.0, 3.0), tilt=(10.0, 10.0), thrust=(18.0, 18.0),
           x_l=(0.0, 0.0, -3.0), x_ld=(0.0, 0.0, -3.0), x_quads=((0, -0.7, -3.7), (0, 0.7, -3.7))):
     xq = np.array(x_quads, dtype=float)
-    m = Measurement(t=t, x_quads=xq, v_quads=np.zeros((2, 3)), quat=np.tile([1.0, 0, 0, 0], (2, 1)),
-                    omega=np.zeros((2, 3)), x_l=np.array(x_l), v_l=np.zeros(3),
-                    tensions=np.array(tensions))
+    m = Measurements(t=t, x_Q=xq, v_Q=np.zeros((2, 3)), quat=np.tile([1.0, 0, 0, 0], (2, 1)),
+                     omega=np.zeros((2, 3)), x_l=np.array(x_l), v_l=np.zeros(3),
+                     tensions=np.array(tensions))
     rec = CycleRecord(t=t, x_l=np.array(x_l), x_ld=np.array(x_ld), tensions=np.array(tensions),
                       thrust_n=np.array(thrust), thrust_normalized=np.array(thrust) / 32,
                       body_rates=np.zeros((2, 3)), x_quad=xq, x_quad_ref=xq,
