@@ -48,6 +48,11 @@ class ManualClock:
             raise ValueError(f"dt: must be >= 0, got {dt!r}")
         self._t += dt
 
+    def advance_to(self, t: float) -> None:
+        """Move to ``t`` if it is later (a step marker that arrived late changes nothing)."""
+        if t > self._t:
+            self._t = float(t)
+
     def set(self, t: float) -> None:
         if t < self._t:
             raise ValueError(f"t: clock cannot go back ({t!r} < {self._t!r})")

@@ -191,7 +191,7 @@ class LockstepPacer:
                     self.stats.partial += 1
                 self._silent = set(range(len(link.vehicles))) - fresh
                 self._last_marker_ms = max(self._markers[i] for i in fresh)
-                self.clock.set(max(self.clock.now(), self._last_marker_ms / 1000.0))
+                self.clock.advance_to(self._last_marker_ms / 1000.0)
                 return
             waited = now - start
             if not fresh and waited >= self.stall_timeout_s:

@@ -76,6 +76,7 @@ def preflight(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) 
               on_ground=grounded)
     stream(run, m, now, ticked)
 
+
 def stream(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
     if run.in_phase_s() < run.plan.stream_s:
         run.stream_hold(m, ticked)
@@ -88,25 +89,36 @@ def stream(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> 
     else:
         run.stream_hold(m, ticked)
 
-def offboard(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
+
+def _answered(run: FlightRunner, m: Measurements, now: float, ticked: set[int],
+              what: str) -> bool:
+    """Keep streaming while the phase's commands are out; True once all were accepted
+    (a refusal aborts, naming ``what`` was refused)."""
     keep_streaming(run, m, now, ticked)
     if run.stopping():
-        return
+        return False
     done, refusal = run.pending_outcome()
     if refusal is not None:
-        run.start_abort(f"OFFBOARD refused: {refusal}")
-    elif done:
+        run.start_abort(f"{what} refused: {refusal}")
+        return False
+    return done
+
+
+def offboard(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
+    if _answered(run, m, now, ticked, "OFFBOARD"):
         run.offboard_since = now
         run.enter(Phase.ARM, "every vehicle accepted OFFBOARD")
         disarmed = [v.index for v in run.link.vehicles if not v.armed]
         run.pending = []
         run.arm_todo = disarmed if disarmed and run.t_engage is None else None
 
+
 def keep_streaming(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
     if run.t_engage is None:
         run.stream_hold(m, ticked)
     else:
         run.stream_fly(m, now, ticked)
+
 
 def arm(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
     if run.arm_todo:
@@ -115,23 +127,19 @@ def arm(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> Non
         run.arm_todo = None
         run.engage(now, m, ticked)  # the ARM went out before this cycle's setpoints
         return
-    keep_streaming(run, m, now, ticked)
-    if run.stopping():
-        return
-    done, refusal = run.pending_outcome()
-    if refusal is not None:
-        run.start_abort(f"ARM refused: {refusal}")
-    elif done:
+    if _answered(run, m, now, ticked, "ARM"):
         nxt = Phase.TAKEOFF if run.takeoff_s > 0 else Phase.FLY
         run.enter(nxt, "every vehicle armed" if run.pending else "all armed already")
         run.pending = []
         for i in range(run.plan.n):
             run.request_rates(i, stops=True)
 
+
 def takeoff(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
     run.stream_fly(m, now, ticked)
     if not run.stopping() and run.tau >= run.takeoff_s:
         run.enter(Phase.FLY, "take-off segment done", tau=run.tau)
+
 
 def fly(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
     # as ``sim``: cycles at tau = 0, dt, ..., duration - dt (takeoff first, if any)
@@ -141,6 +149,7 @@ def fly(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> Non
         return
     run.stream_fly(m, now, ticked)
 
+
 def begin_end(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
     mode = "AUTO.LOITER" if run.plan.end_action == "hold" else "AUTO.LAND"
     run.enter(Phase.END, f"reference done at tau = {run.tau:.3f} s", action=mode)
@@ -148,6 +157,7 @@ def begin_end(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) 
     run.offboard_since = None
     run.submit_all(lambda i: run.link.set_mode_async(i, mode), list(range(run.plan.n)))
     run.stream_cycle(m, run.fly_cycle, now - run.t_engage, ticked, check=False)
+
 
 def end(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
     done, refusal = run.pending_outcome()
@@ -161,6 +171,7 @@ def end(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> Non
         run.finish(ExitCode.OK, None)
     else:
         run.enter(Phase.DISARM, "every vehicle landing")
+
 
 def disarm(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:
     vehicles = run.link.vehicles

@@ -28,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from gcs.clock import ManualClock
 from gcs.link.commands import CommandResult
 from gcs.link.discovery import DiscoveryReport
 from gcs.link.ground_link import GroundLink
@@ -39,18 +40,8 @@ STEP, GATE, UNGATE = 2.0, 1.0, 0.0
 MARKER_PROGRESS = 100
 
 
-class LockstepClock:
-    """Simulated time (s) from the bridge's step markers; moves only forward."""
-
-    def __init__(self, start: float = 0.0) -> None:
-        self._t = float(start)
-
-    def now(self) -> float:
-        return self._t
-
-    def advance_to(self, t: float) -> None:
-        if t > self._t:
-            self._t = float(t)
+# simulated time (s) from the bridge's step markers; moves only forward
+LockstepClock = ManualClock
 
 
 @dataclass(frozen=True)
