@@ -22,6 +22,7 @@ from gcs.mission import CONTROLLER_KINDS, MissionError, MissionSpec, load_missio
 from gcs.runner.fly_cli import FLY_EXIT_HELP, configure_bridge, configure_fly, run_bridge, run_fly
 from gcs.runner.fly_cli import fail as _fail
 from gcs.runner.fly_cli import seconds_arg as _positive_float
+from gcs.sweep.cli import SWEEP_EXIT_HELP, configure_sweep, run_sweep
 
 if TYPE_CHECKING:
     from gcs.mission.preflight import PreflightReport
@@ -34,7 +35,7 @@ EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 EXIT_CODES_HELP = """exit codes:
   check: 0 feasible, 1 infeasible (first violation printed), 2 invalid mission/arguments
   sim:   0 completed, 1 aborted (infeasible, slack cable, a limit broken, Ctrl-C), 2 invalid
-""" + FLY_EXIT_HELP
+""" + FLY_EXIT_HELP + SWEEP_EXIT_HELP
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -190,6 +191,8 @@ COMMANDS: list[Command] = [
             configure_fly, run_fly),
     Command("bridge", "the mission's simulator and emulated PX4 autopilots on UDP",
             configure_bridge, run_bridge),
+    Command("sweep", "Monte Carlo and parameter sweeps of a mission on Dask",
+            configure_sweep, run_sweep),
 ]
 
 
