@@ -55,6 +55,16 @@ def _rate(text: str) -> float:
     return value
 
 
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 < value < 1e6:
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return value
+
+
 def _scheduler(text: str) -> str:
     if "://" not in text:
         raise argparse.ArgumentTypeError(f"expected a scheduler address such as "
@@ -72,6 +82,8 @@ def configure_sweep(p: argparse.ArgumentParser) -> None:
                    help="submit to a running Dask cluster (tcp://host:8786) instead")
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="results folder (default runs/sweeps/<sweep name>)")
+    p.add_argument("--connect-timeout", type=_seconds, default=20.0, metavar="S",
+                   help="how long to try reaching --scheduler (default 20)")
     p.add_argument("--resume", action="store_true",
                    help="continue the sweep in DIR: skip the runs already there")
     p.add_argument("--samples", type=_positive, metavar="N",
@@ -133,7 +145,8 @@ def run_sweep(args: argparse.Namespace) -> int:
         rows.append(results.append(row))
 
     options = EngineOptions(workers=args.workers, scheduler=args.scheduler,
-                            progress=progress_wanted(args.quiet))
+                            progress=progress_wanted(args.quiet),
+                            connect_timeout_s=args.connect_timeout)
     start = time.perf_counter()
     interrupted = False
     workers = None

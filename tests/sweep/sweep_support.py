@@ -28,7 +28,7 @@ success: {{max_final_load_error_m: 5.0}}
 FAILING = f"""\
 name: failing
 mission: {CIRCLE}
-seed: 5
+seed: 1
 overrides: {{duration_s: 2.0}}
 parameters:
   load.mass: {{grid: [0.5, 6.0]}}
