@@ -48,15 +48,18 @@ def _label(v: Any) -> str:
 
 def _cell_map(ax: Any, fig: Any, xs: np.ndarray, ys: np.ndarray, xcat: list[Any],
               ycat: list[Any], z: np.ndarray, reduce: Any, title: str, cmap: str,
-              norm: Any = None) -> None:
+              norm: Any = None, unit_range: bool = False) -> None:
     grid = np.full((len(ycat), len(xcat)), np.nan)
     for j in range(len(ycat)):
         for i in range(len(xcat)):
             sel = (xs == i) & (ys == j) & np.isfinite(z)
             if sel.any():
                 grid[j, i] = reduce(z[sel])
+    from matplotlib.patheffects import withStroke
+
+    limits = {"vmin": 0.0, "vmax": 1.0} if unit_range else {}
     mesh = ax.pcolormesh(np.arange(len(xcat) + 1) - 0.5, np.arange(len(ycat) + 1) - 0.5,
-                         grid, cmap=cmap, norm=norm, shading="flat")
+                         grid, cmap=cmap, norm=norm, shading="flat", **limits)
     fig.colorbar(mesh, ax=ax, label=title)
     ax.set_xticks(range(len(xcat)), [_label(v) for v in xcat], rotation=45)
     ax.set_yticks(range(len(ycat)), [_label(v) for v in ycat])
@@ -64,7 +67,8 @@ def _cell_map(ax: Any, fig: Any, xs: np.ndarray, ys: np.ndarray, xcat: list[Any]
         for j in range(len(ycat)):
             for i in range(len(xcat)):
                 if np.isfinite(grid[j, i]):
-                    ax.text(i, j, f"{grid[j, i]:.2g}", ha="center", va="center", fontsize=7)
+                    ax.text(i, j, f"{grid[j, i]:.2g}", ha="center", va="center", fontsize=7,
+                            path_effects=[withStroke(linewidth=2, foreground="white")])
 
 
 def _map(rows: list[Row], x: str, y: str | None, metric: str, path: Path, title: str) -> None:
@@ -98,7 +102,8 @@ def _map(rows: list[Row], x: str, y: str | None, metric: str, path: Path, title:
         if xcat is not None and ycat is not None:
             _cell_map(ax, fig, xs, ys, xcat, ycat, z, np.mean if success else np.median,
                       "success rate" if success else f"median {metric}",
-                      "RdYlGn" if success else "viridis", None if success else norm)
+                      "RdYlGn" if success else "viridis", None if success else norm,
+                      unit_range=success)
         else:
             if success:
                 ok = z > 0.5
