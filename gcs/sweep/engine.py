@@ -36,6 +36,7 @@ from .run_one import run_row, warm_kernels
 from .sampling import Run, Sweep
 
 Row = dict[str, Any]
+INTERRUPTED = "interrupted"  # the abort reason of a run stopped by Ctrl-C
 
 
 class EngineError(RuntimeError):
@@ -85,7 +86,12 @@ def run_serial(sweep: Sweep, runs: Iterable[Run], on_row: Callable[[Row], None])
     spec = sweep.spec
     warm_kernels(sweep.base_data, spec.mode)
     for run in runs:
-        on_row(run_row(sweep.base_data, run.run_id, run.params, spec.mode, spec.success))
+        row = run_row(sweep.base_data, run.run_id, run.params, spec.mode, spec.success)
+        # Here, in the main thread, the run's loop takes the first Ctrl-C and stops with
+        # this reason (gcs/runner/sim.py): the sweep stops, that run is not a result.
+        if str(row.get("abort_reason") or "").startswith(INTERRUPTED):
+            raise KeyboardInterrupt
+        on_row(row)
 
 
 def _local_cluster(workers: int) -> Any:

@@ -49,6 +49,8 @@ def test_local_cluster_of_two_workers_gives_the_serial_rows(serial_small: Path,
     assert deterministic(rows) == deterministic(read_table(serial_small))
     assert summary(out)["workers"] == 2 and summary(out)["success_rate"] == 1.0
     assert all(r["status"] == "ok" and r["error"] == "" for r in rows)
+    # kernels compiled (or loaded) once per worker by its warm-up, never inside a run
+    assert all(r["kernels_compiled"] == 0 for r in rows)
     # parameters, every metrics.json key, status: one row per run, CSV beside
     header = (out / "runs.csv").read_text().splitlines()[0]
     for column in ("load.mass", "initial.offset[0]", "final_load_error_m",
