@@ -166,6 +166,8 @@ def execute(sweep: Sweep, runs: list[Run], on_row: Callable[[Row], None],
     progress bar when asked; returns the number of workers (0: serial)."""
     from .progress import SweepProgress
 
+    if not runs:  # a resumed sweep with nothing left: no cluster to start
+        return 0
     with SweepProgress(len(runs), enabled=options.progress) as bar:
         def handle(row: Row) -> None:
             on_row(row)
