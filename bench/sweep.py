@@ -15,8 +15,11 @@ random start offset (north, uniform in [-3, 3] m: the same work in every engine)
   preflight (memoised), views, kernel preparation, metrics) and in all (steady-state
   seconds per run per worker against the loop alone: adds Dask's dispatch).
 
+On a shared machine the figures move with the neighbours' load: ``--repeat K`` runs
+every configuration K times, interleaved, and keeps the fastest (the least disturbed).
+
 Run: .venv/bin/python bench/sweep.py [--runs 24] [--loop-runs 6] [--workers 1,2]
-     [--duration 30] [--json FILE]
+     [--repeat 1] [--duration 30] [--json FILE]
 """
 
 from __future__ import annotations
@@ -102,18 +105,29 @@ def main() -> None:
                     help="runs of the plain loop of cooplift sim processes (default 6)")
     ap.add_argument("--workers", default="1,2", help="worker counts (default 1,2)")
     ap.add_argument("--duration", type=float, default=30.0, help="mission seconds (30)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs of each configuration, the fastest kept (default 1)")
     ap.add_argument("--json", type=Path, help="also write the figures here")
     args = ap.parse_args()
-    out: dict = {"cpus": os.cpu_count(), "duration_s": args.duration}
+    out: dict = {"cpus": os.cpu_count(), "duration_s": args.duration,
+                 "load_before": round(os.getloadavg()[0], 2)}
+    print(f"{os.cpu_count()} cores, load average {out['load_before']} before (others' "
+          "processes slow every figure)", flush=True)
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         path = tmp / "bench.yaml"
         path.write_text(SWEEP.format(mission=CIRCLE, runs=args.runs, duration=args.duration))
         sweep = load_sweep(path)
-        results = []
-        for w in (int(x) for x in args.workers.split(",")):
-            r = sweep_engine(sweep, w)
-            results.append(r)
+        counts = [int(x) for x in args.workers.split(",")]
+        best: dict[int, dict] = {}
+        for _ in range(args.repeat):
+            for w in counts:
+                r = sweep_engine(sweep, w)
+                if w not in best or r["wall_s"] < best[w]["wall_s"]:
+                    best[w] = r
+        results = [best[w] for w in counts]
+        for r in results:
+            w = r["workers"]
             print(f"sweep, {w} worker(s): {r['runs']} runs in {r['wall_s']} s = "
                   f"{r['runs_per_min']} runs/min (steady {r['steady_runs_per_min']}/min, "
                   f"first row after {r['first_row_after_s']} s); loop {r['loop_s_mean']} s/run, "
@@ -129,10 +143,13 @@ def main() -> None:
                 print(f"speed-up {base['workers']} -> {r['workers']} workers: "
                       f"{r['speedup_steady']}x steady, {r['speedup_whole']}x whole command")
         if args.loop_runs > 0:
-            loop = plain_loop(sweep, args.loop_runs, tmp)
+            loop = min((plain_loop(sweep, args.loop_runs, tmp) for _ in range(args.repeat)),
+                       key=lambda r: r["wall_s"])
             out["plain_loop"] = loop
             print(f"plain loop of cooplift sim processes: {loop['runs']} runs in "
                   f"{loop['wall_s']} s = {loop['runs_per_min']} runs/min")
+    out["load_after"] = round(os.getloadavg()[0], 2)
+    print(f"load average {out['load_after']} after")
     if args.json is not None:
         args.json.write_text(json.dumps(out, indent=2) + "\n")
 
