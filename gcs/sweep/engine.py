@@ -135,7 +135,8 @@ def run_dask(sweep: Sweep, runs: list[Run], on_row: Callable[[Row], None],
         workers = len(client.scheduler_info(n_workers=-1)["workers"])
         if workers == 0:
             raise EngineError(f"{options.scheduler}: the Dask cluster has no workers")
-        base = client.scatter(sweep.base_data, broadcast=True)
+        # one object on every worker (a bare dict would be scattered key by key)
+        [base] = client.scatter([sweep.base_data], broadcast=True)
         tag = _digest(str(sweep.path) + repr(spec.model_dump()))
         by_key: dict[str, Run] = {}
         futures = []

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import tempfile
 import time
 import traceback
@@ -37,6 +38,7 @@ _NOT_PREFLIGHT = ("name", "description", "initial", "controller", "connections",
                   "monitor", "abort", "bridge", "faults")
 _NOT_PREFLIGHT_SIM = ("seed", "wind_velocity", "physics_rate_hz")
 FLY_PORT_TRIES = 3
+WORKER = f"{socket.gethostname()}:{os.getpid()}"  # the process that ran a row
 
 
 def _preflight_key(spec: MissionSpec) -> str:
@@ -100,7 +102,6 @@ def _simulate(spec: MissionSpec) -> tuple[dict[str, Any], bool]:
 def _free_port_base(span: int) -> int:
     """A base of ``span`` consecutive free loopback UDP ports (probed, then released)."""
     import random
-    import socket
 
     rng = random.Random(os.getpid() ^ time.monotonic_ns())
     while True:
@@ -176,7 +177,7 @@ def run_row(base_data: dict[str, Any], run_id: int, params: dict[str, Any], mode
         status, error = "error", f"{type(exc).__name__}: {' '.join(str(exc).split())}{where}"
     row.update(flatten(metrics))
     row.update(status=status, success=status == "ok", error=error,
-               run_wall_s=time.perf_counter() - start, worker=os.getpid())
+               run_wall_s=time.perf_counter() - start, worker=WORKER)
     return row
 
 
