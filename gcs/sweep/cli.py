@@ -115,7 +115,10 @@ def finish(sweep: Sweep, rows: list[dict[str, Any]], out: Path, plots: bool,
     if plots:
         from .plots import write_plots
 
-        write_plots(rows, sweep.spec.plot_axes(), out, sweep.spec.name)
+        try:
+            write_plots(rows, sweep.spec.plot_axes(), out, sweep.spec.name)
+        except (ValueError, OSError) as exc:  # the rows and summary are written already
+            _fail(f"{out}: plots not written: {exc}", EXIT_FAILED)
     return summary
 
 

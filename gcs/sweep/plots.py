@@ -135,7 +135,12 @@ def _histograms(rows: list[Row], path: Path, title: str) -> None:
     for ax, m in zip(axes[0], metrics, strict=True):
         v = np.array([_num(r.get(m)) for r in rows])
         v = v[np.isfinite(v)]
-        ax.hist(v, bins=min(40, max(5, int(math.sqrt(v.size)) + 1)), color="tab:blue")
+        span = float(v.max() - v.min()) if v.size else 0.0
+        # values all (nearly) equal: one bin (numpy refuses bins finer than the floats)
+        bins = min(40, max(5, int(math.sqrt(v.size)) + 1))
+        if span <= 1e-9 * max(1.0, float(np.abs(v).max(initial=0.0))):
+            bins = 1
+        ax.hist(v, bins=bins, color="tab:blue")
         ax.set_xlabel(m, fontsize=8)
         ax.set_ylabel("runs", fontsize=8)
     fig.suptitle(title, fontsize=10)
