@@ -183,11 +183,12 @@ def run_row(base_data: dict[str, Any], run_id: int, params: dict[str, Any], mode
 
 def warm_kernels(base_data: dict[str, Any], mode: str) -> float:
     """Compile (first time) or load every kernel a run of this mission uses, once per
-    process: a 0.2 s run of the base mission, no files. Returns the seconds it took."""
+    process: a 0.2 s run of the base mission, no files; and the base mission's preflight
+    into the memo (runs that share it then never pay it). Returns the seconds it took."""
     start = time.perf_counter()
-    spec = apply_overrides(base_data, {"duration_s": 0.2}, "warm-up")
     try:
-        _simulate(spec)
+        _simulate(apply_overrides(base_data, {"duration_s": 0.2}, "warm-up"))
+        cached_preflight(apply_overrides(base_data, {}, "warm-up"))
     except Exception:  # noqa: BLE001 - warming is best effort; the runs report their errors
         pass
     return time.perf_counter() - start
