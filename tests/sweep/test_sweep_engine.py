@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
-from sweep_support import FAILING, SMALL, write
+from sweep_support import CIRCLE, FAILING, SMALL, write
 
 from gcs.cli import main
 from gcs.mission import load_mission
@@ -184,3 +184,26 @@ def test_no_scheduler_is_exit_3(small_sweep: Path, tmp_path: Path,
                  "--connect-timeout", "2") == 3
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and address in err[0]
+
+
+FLY = f"""\
+name: fly-small
+mission: {CIRCLE}
+mode: fly
+overrides: {{duration_s: 2.0}}
+parameters:
+  faults.vehicles.loss: {{grid: [0.0, 0.1]}}
+"""
+
+
+def test_fly_mode_flies_through_the_faulted_links(tmp_path: Path) -> None:
+    """mode fly: cooplift fly in lockstep over the embedded bridge, link faults from the
+    swept faults section (the outcome of a flight is not asserted: see docs/sweeps.md)."""
+    out = tmp_path / "out"
+    assert sweep(write(tmp_path, FLY), out, "--workers", "0") in (0, 1)
+    rows = read_table(out)
+    assert [r["faults.vehicles.loss"] for r in rows] == [0.0, 0.1]
+    assert all(r["status"] in ("ok", "missed", "aborted") for r in rows), rows
+    assert rows[0]["link_faults.vehicle_uplink_dropped"] is None  # a clean link: no proxy
+    assert rows[1]["link_faults.vehicle_uplink_dropped"] > 0
+    assert all(r["setpoints_sent"] > 0 for r in rows)
