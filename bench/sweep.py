@@ -79,8 +79,10 @@ def sweep_engine(sweep, workers: int) -> dict:
         rows.append(row)
 
     start = time.perf_counter()
+    cpu0 = time.process_time()  # this process: the client and the embedded scheduler
     used = execute(sweep, sweep.runs, on_row, EngineOptions(workers=workers))
     wall = time.perf_counter() - start
+    client_cpu = time.process_time() - cpu0
     assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows]
     n = len(rows)
     loop = statistics.mean(r["wall_seconds"] for r in rows)
@@ -92,6 +94,7 @@ def sweep_engine(sweep, workers: int) -> dict:
             "runs_per_min": round(60 * n / wall, 1),
             "steady_runs_per_min": round(60 / steady, 1),
             "first_row_after_s": round(stamps[0] - start, 2),
+            "client_cpu_s_per_run": round(client_cpu / n, 4),
             "loop_s_mean": round(loop, 3), "in_run_overhead_s": round(in_run, 4),
             "in_run_overhead_pct": round(100 * in_run / loop, 2),
             "steady_s_per_run_per_worker": round(per_run_per_worker, 3),
@@ -132,7 +135,8 @@ def main() -> None:
                   f"{r['runs_per_min']} runs/min (steady {r['steady_runs_per_min']}/min, "
                   f"first row after {r['first_row_after_s']} s); loop {r['loop_s_mean']} s/run, "
                   f"overhead in the run {r['in_run_overhead_pct']} %, "
-                  f"in all {r['total_overhead_pct']} %", flush=True)
+                  f"in all {r['total_overhead_pct']} %; client + scheduler CPU "
+                  f"{1000 * r['client_cpu_s_per_run']:.0f} ms/run", flush=True)
         out["sweep"] = results
         if len(results) > 1:
             base = results[0]

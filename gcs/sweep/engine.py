@@ -94,12 +94,26 @@ def run_serial(sweep: Sweep, runs: Iterable[Run], on_row: Callable[[Row], None])
         on_row(row)
 
 
+# The embedded cluster's Dask settings: its event loops' blocked-loop tick (20 ms by
+# default), the system monitor (500 ms) and the workers' statistical profiler (a
+# stack sample of the running task every 10 ms) cost 6.6 % of a core in this process
+# alone with 2 idle workers, on a machine whose cores are all running tasks; with
+# these, 2 %. A cluster given by --scheduler keeps its own settings.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.profile.enabled": False,
+}
+
+
 def _local_cluster(workers: int) -> Any:
+    import dask
     from distributed import LocalCluster
 
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        host="127.0.0.1", dashboard_address=None,
-                        silence_logs=logging.ERROR)
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):  # the nannies pass it to their workers
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            host="127.0.0.1", dashboard_address=None,
+                            silence_logs=logging.ERROR)
 
 
 def _warm_here_if_cold(sweep: Sweep) -> None:
