@@ -10,6 +10,8 @@ random start offset (north, uniform in [-3, 3] m: the same work in every engine)
   runs it, without the result files): runs per minute over the whole command
   (cluster start and kernel warm-up included) and in the steady state (from the
   first finished run to the last), and the speed-up from 1 to N workers.
+- The ceiling of the speed-up the cores allow: N / 1 times the loop's own time with
+  1 worker over its time with N (a run's loop is slower when every core is busy).
 - Per-run overhead, as a share of a run's control loop (``wall_seconds`` of
   metrics.json): inside the run (``run_wall_s - wall_seconds``: the mission schema,
   preflight (memoised), views, kernel preparation, metrics) and in all (steady-state
@@ -144,8 +146,14 @@ def main() -> None:
                 r["speedup_whole"] = round(r["runs_per_min"] / base["runs_per_min"], 2)
                 r["speedup_steady"] = round(r["steady_runs_per_min"]
                                             / base["steady_runs_per_min"], 2)
+                # what the cores allow: each run's own loop is slower when every core
+                # is busy (shared caches, the hypervisor, neighbours), whatever runs them
+                r["speedup_ceiling"] = round(r["workers"] / base["workers"]
+                                             * base["loop_s_mean"] / r["loop_s_mean"], 2)
                 print(f"speed-up {base['workers']} -> {r['workers']} workers: "
-                      f"{r['speedup_steady']}x steady, {r['speedup_whole']}x whole command")
+                      f"{r['speedup_steady']}x steady, {r['speedup_whole']}x whole command "
+                      f"(the cores' ceiling, from the loop's own slow-down: "
+                      f"{r['speedup_ceiling']}x)")
         if args.loop_runs > 0:
             loop = min((plain_loop(sweep, args.loop_runs, tmp) for _ in range(args.repeat)),
                        key=lambda r: r["wall_s"])
