@@ -107,3 +107,19 @@ def test_sweep_error_is_one_line(tmp_path: Path) -> None:
     with pytest.raises(SweepError) as info:
         load_sweep(write(tmp_path, "name: x\nmission: m.yaml\nparameters: {}\n"))
     assert "\n" not in str(info.value) and "parameters" in str(info.value)
+
+
+def test_preflight_memo_is_keyed_on_what_the_preflight_reads(small_sweep: Path) -> None:
+    from gcs.mission.preflight import preflight
+    from gcs.sweep.run_one import cached_preflight
+
+    base = load_sweep(small_sweep).base_data
+    a = apply_overrides(base, {"initial.offset[0]": 2.0, "controller.gains.k_x": 3.0,
+                               "simulation.seed": 4}, "x")
+    b = apply_overrides(base, {"initial.offset[0]": -2.0}, "x")
+    assert cached_preflight(a) is cached_preflight(b)  # shared: offsets, gains, seeds
+    for change in ({"load.mass": 3.5}, {"safety.max_thrust_n": 15.0},
+                   {"vehicles[0].cable_length": 0.5}, {"duration_s": 2.5}):
+        spec = apply_overrides(base, change, "x")
+        assert cached_preflight(spec) == preflight(spec), change
+    assert not cached_preflight(apply_overrides(base, {"load.mass": 3.5}, "x")).feasible
