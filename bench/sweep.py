@@ -8,8 +8,10 @@ random start offset (north, uniform in [-3, 3] m: the same work in every engine)
 - ``sweep, N workers``: the sweep engine on an embedded ``LocalCluster`` of N
   worker processes (``gcs.sweep.engine.execute``, as ``cooplift sweep --workers N``
   runs it, without the result files): runs per minute over the whole command
-  (cluster start and kernel warm-up included) and in the steady state (from the
-  first finished run to the last), and the speed-up from 1 to N workers.
+  (cluster start and kernel warm-up included) and in the steady state (the n - N
+  runs finished between the first row and the last), and the speed-up from 1 to N
+  workers. Use enough runs (--runs 96) for the steady figures: a window ends with a
+  worker's last run, an error of up to a run per worker.
 - The ceiling of the speed-up the cores allow: N / 1 times the loop's own time with
   1 worker over its time with N (a run's loop is slower when every core is busy).
 - Per-run overhead, as a share of a run's control loop (``wall_seconds`` of
@@ -89,9 +91,11 @@ def sweep_engine(sweep, workers: int) -> dict:
     n = len(rows)
     loop = statistics.mean(r["wall_seconds"] for r in rows)
     in_run = statistics.mean(r["run_wall_s"] - r["wall_seconds"] for r in rows)
-    # steady state: from the first row to the last, (n - 1) runs finished by `used` workers
-    steady = (stamps[-1] - stamps[0]) / (n - 1) if n > 1 else float("nan")
-    per_run_per_worker = steady * used
+    # steady state: from the first row to the last, every worker's first run is done
+    # (they finish together) and the n - W others are: W / steady rate per worker
+    w = max(used, 1)
+    steady = (stamps[-1] - stamps[0]) / (n - w) if n > w else float("nan")
+    per_run_per_worker = steady * w
     return {"workers": used, "runs": n, "wall_s": round(wall, 2),
             "runs_per_min": round(60 * n / wall, 1),
             "steady_runs_per_min": round(60 / steady, 1),
