@@ -123,3 +123,16 @@ def test_preflight_memo_is_keyed_on_what_the_preflight_reads(small_sweep: Path) 
         spec = apply_overrides(base, change, "x")
         assert cached_preflight(spec) == preflight(spec), change
     assert not cached_preflight(apply_overrides(base, {"load.mass": 3.5}, "x")).feasible
+
+
+def test_bad_sweep_through_the_real_cli(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    path = write(tmp_path, SMALL.replace("{grid: [0.4, 0.6]}", "{grid: [0.4, -0.6]}"))
+    proc = subprocess.run([sys.executable, "-m", "gcs", "sweep", str(path)], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [proc.stderr.strip()]
+    assert str(path) in proc.stderr and "parameters.load.mass" in proc.stderr
+    assert not (tmp_path / "runs").exists()
