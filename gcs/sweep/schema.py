@@ -48,6 +48,7 @@ from gcs.mission.yaml_io import MissionError, read_mapping
 # A grid or choice value: a scalar the mission schema can take.
 Scalar = StrictBool | StrictInt | StrictFloat | StrictStr
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+Values = Annotated[list[Scalar], Field(min_length=1, max_length=10_000)]
 MAX_RUNS = 1_000_000  # a typo guard, not a limit of the engine
 
 
@@ -85,10 +86,10 @@ class ParameterSpec(_Strict):
     """Exactly one of: ``grid`` (a list, or ``{start, stop, num}``), ``uniform: [low,
     high]``, ``normal: {mean, std}``, ``choice: [values]`` (drawn uniformly)."""
 
-    grid: list[Scalar] | Linspace | None = Field(default=None, min_length=1, max_length=10_000)
+    grid: Values | Linspace | None = None
     uniform: tuple[Finite, Finite] | None = None
     normal: Normal | None = None
-    choice: list[Scalar] | None = Field(default=None, min_length=1, max_length=10_000)
+    choice: Values | None = None
 
     @model_validator(mode="after")
     def _exactly_one(self) -> ParameterSpec:

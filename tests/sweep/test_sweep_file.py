@@ -136,3 +136,14 @@ def test_bad_sweep_through_the_real_cli(tmp_path: Path) -> None:
     assert proc.stderr.strip().splitlines() == [proc.stderr.strip()]
     assert str(path) in proc.stderr and "parameters.load.mass" in proc.stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_the_example_of_the_docs_loads(tmp_path: Path) -> None:
+    """docs/sweeps.md's example sweep file (with a linspace grid) as written there."""
+    doc = (ROOT / "docs" / "sweeps.md").read_text()
+    example = doc.split("```yaml\n", 1)[1].split("```", 1)[0]
+    example = example.replace("mission: ../paper-circle.yaml", f"mission: {CIRCLE}")
+    sweep = load_sweep(write(tmp_path, example))
+    assert len(sweep.runs) == 4 * 6
+    assert sorted({r.params["simulation.wind_velocity[0]"] for r in sweep.runs}) == [
+        0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
