@@ -48,7 +48,8 @@ from gcs.mission.yaml_io import MissionError, read_mapping
 # A grid or choice value: a scalar the mission schema can take.
 Scalar = StrictBool | StrictInt | StrictFloat | StrictStr
 Finite = Annotated[float, Field(allow_inf_nan=False)]
-Values = Annotated[list[Scalar], Field(min_length=1, max_length=10_000)]
+Values = list[Scalar]  # 1 to MAX_VALUES of them (checked by ParameterSpec: one-line errors)
+MAX_VALUES = 10_000
 MAX_RUNS = 1_000_000  # a typo guard, not a limit of the engine
 
 
@@ -97,6 +98,10 @@ class ParameterSpec(_Strict):
         if len(given) != 1:
             raise ValueError("expected exactly one of grid, uniform, normal, choice"
                              + (f" (got {', '.join(given)})" if given else ""))
+        for key in ("grid", "choice"):
+            values = getattr(self, key)
+            if isinstance(values, list) and not 1 <= len(values) <= MAX_VALUES:
+                raise ValueError(f"{key}: expected 1 to {MAX_VALUES} values, got {len(values)}")
         if self.uniform is not None and not self.uniform[0] < self.uniform[1]:
             raise ValueError("uniform: expected [low, high] with low < high")
         return self

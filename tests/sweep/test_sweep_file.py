@@ -41,6 +41,8 @@ def _error(tmp_path: Path, text: str, capsys: pytest.CaptureFixture[str]) -> str
     ("initial.offset[0]: {uniform: [-1.0, 1.0]}", "initial.offset..x: {uniform: [-1.0, 1.0]}",
      "parameters.initial.offset..x: not a key path"),
     ("samples: 2", "samples: 0", "samples: expected greater than or equal to 1"),
+    ("load.mass: {grid: [0.4, 0.6]}", "load.mass: {grid: []}",
+     "parameters.load.mass: grid: expected 1 to 10000 values, got 0"),
     (f"mission: {CIRCLE}", "mission: nowhere.yaml", "mission:"),
     ("overrides: {duration_s: 2.0}", "overrides: {duration_s: -2.0}",
      "overrides: duration_s: expected greater than 0"),
