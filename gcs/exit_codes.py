@@ -13,7 +13,7 @@ class ExitCode(IntEnum):
     OK = 0  # check: feasible; sim, fly, bridge: completed
     FAILED = 1  # check: infeasible; sim: aborted; fly: aborted by a monitor, refused, Ctrl-C
     INVALID = 2  # an invalid mission, sweep, flag or file (one line names it)
-    LINK = 3  # fly, bridge --px4: a vehicle or the tracker never appeared, the link failed
+    LINK = 3  # fly, bridge: a vehicle or the tracker never appeared, a port, no Dask cluster
 
 
 # How the TUI names a finished child's code.
@@ -28,4 +28,6 @@ HELP = """exit codes:
   fly:    0 completed, 1 aborted by a monitor (or refused, infeasible, Ctrl-C),
           2 invalid mission/arguments, 3 a link could not be established
   bridge: 0 stopped by Ctrl-C/SIGTERM, 1 the simulation loop failed,
-          2 invalid mission/arguments, 3 a port could not be bound"""
+          2 invalid mission/arguments, 3 a port could not be bound
+  sweep:  0 every run succeeded (or --min-success of them), 1 runs failed or
+          interrupted, 2 invalid sweep/arguments, 3 no Dask cluster"""

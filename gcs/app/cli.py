@@ -24,6 +24,7 @@ from gcs.app.fly_cli import seconds_arg as _positive_float
 from gcs.exit_codes import HELP as EXIT_CODES_HELP
 from gcs.exit_codes import ExitCode
 from gcs.mission import CONTROLLER_KINDS, MissionError, MissionSpec, load_mission, with_overrides
+from gcs.sweep.cli import configure_sweep, run_sweep
 
 if TYPE_CHECKING:
     from gcs.mission.preflight import PreflightReport
@@ -164,6 +165,8 @@ COMMANDS: list[Command] = [
             configure_fly, run_fly),
     Command("bridge", "the mission's simulator and emulated PX4 autopilots on UDP",
             configure_bridge, run_bridge),
+    Command("sweep", "Monte Carlo and parameter sweeps of a mission on Dask",
+            configure_sweep, run_sweep),
 ]
 
 
