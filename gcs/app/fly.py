@@ -21,7 +21,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gcs.clock import WallClock
 from gcs.control import make_controller
@@ -40,7 +40,6 @@ from gcs.runner.monitor import SafetyMonitor
 from gcs.runner.pacing import LockstepPacer, WallPacer
 from gcs.runner.recorder import Recorder
 
-from .fly_faults import FaultedLockstepPacer, FaultRig, LinkPair
 from .fly_setup import (
     FlyViews,
     Ports,
@@ -50,6 +49,9 @@ from .fly_setup import (
     telemetry_rates,
 )
 from .kernels import prepare, warm_controller
+
+if TYPE_CHECKING:  # the fault proxies are the simulator's: imported where used
+    from .fly_faults import FaultRig, LinkPair
 
 
 @dataclass
@@ -175,6 +177,8 @@ def _fault_rig(options: FlyOptions, embedded: bool, lockstep: bool) -> FaultRig 
                          "python -m sim_bridge.faults in front of the vehicle)")
     if options.mission_path is not None:
         raise ValueError("faults: not with --bridge-process (the bridge runs in a thread)")
+    from .fly_faults import FaultRig
+
     return FaultRig(list(vehicles), tracker, options.ports, lockstep)
 
 
@@ -205,6 +209,8 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
     rate = spec.simulation.control_rate_hz
     rig = _fault_rig(options, embedded, lockstep)
     if rig is not None and lockstep:
+        from .fly_faults import FaultedLockstepPacer
+
         pacer: Any = FaultedLockstepPacer(1.0 / rate, rig, wall=wall)
     else:
         pacer = LockstepPacer(1.0 / rate, wall=wall) if lockstep else WallPacer(rate)

@@ -19,7 +19,6 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-from gcs.app import views as run_views
 from gcs.exit_codes import ExitCode
 from gcs.mission import MissionError, load_mission, with_overrides
 from gcs.mission.schema import FaultsSpec, LinkFaultsSpec, MissionSpec
@@ -159,6 +158,17 @@ def _ms(value: float | None) -> float | None:
     return None if value is None else value / 1000.0
 
 
+def _link_faults(spec: MissionSpec) -> object:
+    """The embedded bridge's link faults (None: none asked; the simulator's fault
+    proxies are not even imported, as when flying real vehicles)."""
+    f = spec.faults
+    if f.vehicles is None and f.per_vehicle is None and f.load_tracker is None:
+        return None
+    from gcs.app import sim_views
+
+    return sim_views.link_faults(spec)
+
+
 def run_fly(args: argparse.Namespace) -> int:
     from .fly_setup import fly_views
 
@@ -167,7 +177,7 @@ def run_fly(args: argparse.Namespace) -> int:
         if args.duration is not None:
             spec = with_overrides(spec, duration_s=args.duration)
         spec = with_fault_flags(spec, args)
-        link_faults = run_views.link_faults(spec)
+        link_faults = _link_faults(spec)
         fv = fly_views(spec)
     except (MissionError, ValueError, OSError) as exc:
         return _fail(exc, ExitCode.INVALID)

@@ -11,8 +11,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,10 +23,9 @@ from gcs.mission import MissionSpec, views
 from gcs.mission.preflight import flat_model, preflight
 from gcs.runner.latency import ResponseModel
 from gcs.runner.monitor import SafetyLimits
-from sim_bridge.autopilot.config import AutopilotConfig
-from sim_bridge.autopilot.modes import Mode
-from sim_bridge.physics import PhysicsParams, ground_state
-from sim_bridge.runtime.config import BridgeConfig, LockstepConfig, MocapConfig
+
+if TYPE_CHECKING:  # the simulator is imported only where one runs (not by --connect)
+    from sim_bridge.physics import PhysicsParams
 
 IDEAL_THRUST_KIND = "cooperative-ideal-thrust"  # needs thrust vectors: sim only
 
@@ -42,23 +42,48 @@ class Ports:
 
 @dataclass(frozen=True)
 class FlyViews:
-    """Both views of a mission for ``fly``; ``feasibility_problem`` None when feasible."""
+    """Both views of a mission for ``fly``; ``feasibility_problem`` None when feasible.
 
+    The simulator's view (``physics``, ``rate_loops``, ``initial_state``) is built on
+    first use, by the embedded or PX4 bridge: flying real vehicles never loads it."""
+
+    spec: MissionSpec
     controller_config: Any
     trajectory: Any
     thrust_models: list[ThrustModel]
     limits: SafetyLimits
     response: ResponseModel | None
-    physics: PhysicsParams
-    rate_loops: list[Any]
-    initial_state: Any
     feasibility_problem: str | None
     flat_model: Any = None  # the controller's flat model: nominal vehicle references logged
+
+    @cached_property
+    def physics(self) -> PhysicsParams:
+        from gcs.app import sim_views
+
+        return sim_views.physics_params(self.spec)
+
+    @cached_property
+    def rate_loops(self) -> list[Any]:
+        from gcs.app import sim_views
+
+        return sim_views.rate_loop_params(self.spec)
+
+    @cached_property
+    def initial_state(self) -> Any:
+        from gcs.app import sim_views
+
+        spec = self.spec
+        if spec.initial.ground_start:
+            return ground_start(spec, self.physics)
+        return sim_views.initial_state(spec, self.physics)
 
 
 def ground_start(spec: MissionSpec, physics: PhysicsParams) -> Any:
     """The mission's vehicles at rest on the ground below their airborne start."""
-    x = np.array(run_views.initial_state(spec, physics).x_quads, dtype=float)
+    from gcs.app import sim_views
+    from sim_bridge.physics import ground_state
+
+    x = np.array(sim_views.initial_state(spec, physics).x_quads, dtype=float)
     x[:, 2] = 0.0
     return ground_state(physics, x, np.array([v.yaw for v in spec.vehicles]))
 
@@ -69,14 +94,10 @@ def fly_views(spec: MissionSpec) -> FlyViews:
         raise ValueError(f"controller.kind: {IDEAL_THRUST_KIND!r} applies thrust vectors "
                          "directly; only 'cooplift sim' can run it")
     report = preflight(spec)
-    physics = run_views.physics_params(spec)
-    state = (ground_start(spec, physics) if spec.initial.ground_start
-             else run_views.initial_state(spec, physics))
     return FlyViews(
-        controller_config=views.controller_config(spec), trajectory=views.trajectory(spec),
-        thrust_models=run_views.thrust_models(spec), limits=run_views.safety_limits(spec),
-        response=run_views.response_model(spec), physics=physics,
-        rate_loops=run_views.rate_loop_params(spec), initial_state=state,
+        spec=spec, controller_config=views.controller_config(spec),
+        trajectory=views.trajectory(spec), thrust_models=run_views.thrust_models(spec),
+        limits=run_views.safety_limits(spec), response=run_views.response_model(spec),
         feasibility_problem=None if report.feasible else report.first_violation,
         flat_model=None if spec.load is None else flat_model(spec, believed=True))
 
@@ -112,6 +133,10 @@ def read_signing_key(path: str | Path | None) -> bytes | None:
 
 def bridge_setup(spec: MissionSpec, fv: FlyViews, ports: Ports = Ports()) -> tuple:
     """(BridgeConfig, PhysicsParams, rate loops, initial state) for ``sim_bridge``."""
+    from sim_bridge.autopilot.config import AutopilotConfig
+    from sim_bridge.autopilot.modes import Mode
+    from sim_bridge.runtime.config import BridgeConfig, LockstepConfig, MocapConfig
+
     b = spec.bridge
     key = read_signing_key(b.signing_key_file)
     ground = spec.initial.ground_start

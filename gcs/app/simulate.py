@@ -28,6 +28,7 @@ from sim_bridge.autopilot.rate_loop import RateLoopParams
 from sim_bridge.physics import FreeState, PhysicsParams, SystemState
 from sim_bridge.plant import Plant
 
+from . import sim_views
 from . import views as run_views
 from .kernels import prepare, warm_controller
 from .sim import LoopSettings, SimResult, run_closed_loop
@@ -64,12 +65,12 @@ class SimOutcome:
 def build_sim_views(spec: Any) -> SimViews:
     """Both views of a mission for an in-process run: the simulator's (physics, rate loops,
     initial state) and the controller's (controller, trajectory, thrust models, limits)."""
-    physics = run_views.physics_params(spec)
+    physics = sim_views.physics_params(spec)
     trajectory = mission_views.trajectory(spec)
     return SimViews(
         physics=physics,
-        rate_loops=run_views.rate_loop_params(spec),
-        initial_state=run_views.initial_state(spec, physics),
+        rate_loops=sim_views.rate_loop_params(spec),
+        initial_state=sim_views.initial_state(spec, physics),
         controller=make_controller(mission_views.controller_config(spec), trajectory),
         trajectory=trajectory,
         thrust_models=run_views.thrust_models(spec),

@@ -123,7 +123,7 @@ def _fly(spec: MissionSpec) -> tuple[dict[str, Any], bool]:
     """``cooplift fly`` in lockstep over the embedded bridge (a thread), its link faults
     from the mission's ``faults`` section, on free loopback ports, files in a temporary
     folder (removed)."""
-    from gcs.app import views
+    from gcs.app import sim_views
     from gcs.app.fly import FlyOptions, fly
     from gcs.app.fly_setup import Ports, fly_views
     from gcs.exit_codes import ExitCode
@@ -131,7 +131,7 @@ def _fly(spec: MissionSpec) -> tuple[dict[str, Any], bool]:
     fv = fly_views(spec)
     if fv.feasibility_problem is not None:
         raise _InfeasibleError(fv.feasibility_problem)
-    faults = views.link_faults(spec)
+    faults = sim_views.link_faults(spec)
     metrics: dict[str, Any] = {}
     for _ in range(FLY_PORT_TRIES):  # another process may take a probed port first
         base = _free_port_base(2 * spec.n + 1)

@@ -59,3 +59,21 @@ def test_only_the_app_imports_the_simulator() -> None:
 
 def test_every_layer_has_files() -> None:
     assert all(len(_files(folder)) >= 5 for folder in FORBIDDEN)
+
+
+def test_flying_real_vehicles_loads_nothing_of_the_simulator(tmp_path: Path) -> None:
+    """``cooplift fly --connect`` (here to a port nobody serves: exit 3 after discovery)
+    runs the whole ground station without importing one module of sim_bridge."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from gcs.app.cli import main\n"
+        f"rc = main(['fly', {str(ROOT / 'mission_configs' / 'free-flying-quad.yaml')!r},"
+        " '--connect', 'udpin://127.0.0.1:27999', '--connect-timeout', '0.5',"
+        f" '--out', {str(tmp_path / 'run')!r}, '--quiet', '--no-plots'])\n"
+        "print(rc, sorted(m for m in sys.modules if m.split('.')[0] == 'sim_bridge'))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, cwd=ROOT)
+    assert out.stdout.strip() == "3 []", out.stdout + out.stderr

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gcs.app import sim_views
 from gcs.app import views as run_views
 from gcs.link.thrust_model import ThrustModel
 from gcs.mission import load_mission, views
@@ -23,7 +24,7 @@ def _spec(name: str):
 
 def test_physics_view_carries_the_mission_values() -> None:
     spec = _spec("paper-circle")
-    p = run_views.physics_params(spec)
+    p = sim_views.physics_params(spec)
     assert p.n == 2 and p.load_mass == 0.5 and p.dt == pytest.approx(1e-3)
     assert np.allclose(p.cable_lengths, [1.0, 1.0])
     assert p.quads[0].motor_thrust_max == 8.0
@@ -36,7 +37,7 @@ def test_rate_loop_view_applies_overrides(tmp_path: Path) -> None:
         "airframe: {profile: x500-quadratic, rate_loop: {MC_ROLLRATE_P: 0.25}}, cable", 1)
     path = tmp_path / "m.yaml"
     path.write_text(text)
-    loops = run_views.rate_loop_params(load_mission(path))
+    loops = sim_views.rate_loop_params(load_mission(path))
     assert loops[0].mc_rollrate_p == 0.25 and loops[0].thr_mdl_fac == 1.0
     assert loops[1].mc_rollrate_p == 0.2  # the x500 profile's own tuning
     assert loops[1].mc_rollrate_i == RateLoopParams().mc_rollrate_i  # PX4 default kept
@@ -46,8 +47,8 @@ def test_rate_loop_view_applies_overrides(tmp_path: Path) -> None:
 @pytest.mark.parametrize("name", ["paper-circle", "paper-helix", "single-quad-slung-load"])
 def test_initial_state_is_a_hover_at_the_offset_start(name: str) -> None:
     spec = _spec(name)
-    params = run_views.physics_params(spec)
-    state = run_views.initial_state(spec, params)
+    params = sim_views.physics_params(spec)
+    state = sim_views.initial_state(spec, params)
     start = views.trajectory(spec).jet(0.0)[0] + np.array(spec.initial.offset)
     assert np.allclose(state.x_l, start)
     sim = CoupledSimulator(params, state)
@@ -68,9 +69,9 @@ def test_initial_cables_follow_the_schedule() -> None:
 
 def test_free_flying_quad_starts_free_and_hovering() -> None:
     spec = _spec("free-flying-quad")
-    params = run_views.physics_params(spec)
+    params = sim_views.physics_params(spec)
     assert not params.has_load
-    state = run_views.initial_state(spec, params)
+    state = sim_views.initial_state(spec, params)
     assert np.allclose(state.x_quads[0], views.trajectory(spec).jet(0.0)[0] + spec.initial.offset)
     assert np.sum(state.motor_thrust) == pytest.approx(1.5 * params.gravity)
 
@@ -104,7 +105,7 @@ def test_prediction_can_be_left_to_the_controller(tmp_path: Path) -> None:
 def test_thrust_model_inverts_the_emulated_mixer(fac: float) -> None:
     """Newtons -> normalized (GCS) -> PX4 mixer (simulator) gives the newtons back."""
     spec = _spec("paper-circle")
-    quad = run_views.physics_params(spec).quads[0]
+    quad = sim_views.physics_params(spec).quads[0]
     model = ThrustModel(max_thrust_n=4 * quad.motor_thrust_max, thr_mdl_fac=fac)
     row = RateLoopParams(thr_mdl_fac=fac).packed(quad.allocation, quad.motor_thrust_max)
     for T in [0.0, 3.0, 14.7, 20.0, 31.9]:

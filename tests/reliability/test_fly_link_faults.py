@@ -169,12 +169,12 @@ def _wait_readable(proxy: LinkFaultProxy) -> None:
 
 
 def test_faults_view_seeds_and_overrides(tmp_path) -> None:
-    from gcs.app import views as run_views
+    from gcs.app import sim_views
     from gcs.mission import load_mission
 
     spec = load_mission(_mission(tmp_path, "  vehicles: {loss: 0.1, seed: 7, downlink: "
                                            "{delay_s: 0.02}}\n  load_tracker: {loss: 0.0}\n"))
-    vehicles, tracker = run_views.link_faults(spec)
+    vehicles, tracker = sim_views.link_faults(spec)
     assert tracker is None  # a clean link gets no proxy
     (up0, down0), (up1, down1) = vehicles
     assert (up0.seed, up1.seed) == (7, 8)  # one mapping, distinct streams
@@ -182,8 +182,8 @@ def test_faults_view_seeds_and_overrides(tmp_path) -> None:
     assert (up0.delay_s, down0.delay_s) == (0.0, 0.02)
     spec = load_mission(_mission(tmp_path, "  per_vehicle: [{loss: 0.2}, {jitter_s: 0.01}]\n"
                                            "  load_tracker: {loss: 0.05}\n"))
-    (a, _), (b, _) = run_views.link_faults(spec)[0]
+    (a, _), (b, _) = sim_views.link_faults(spec)[0]
     seed = spec.simulation.seed
     assert (a.loss, a.seed, b.jitter_s, b.seed) == (0.2, seed, 0.01, seed + 1)
-    assert run_views.link_faults(spec)[1][0].seed == seed + spec.n
-    assert run_views.link_faults(load_mission(PAPER_CIRCLE)) == ([None, None], None)
+    assert sim_views.link_faults(spec)[1][0].seed == seed + spec.n
+    assert sim_views.link_faults(load_mission(PAPER_CIRCLE)) == ([None, None], None)

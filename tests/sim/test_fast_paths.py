@@ -198,6 +198,7 @@ def test_per_cycle_objects_have_every_field(name: str) -> None:
     fields (``dataclasses.replace`` rebuilds it through ``__init__``)."""
     from sim_helpers import mission
 
+    from gcs.app import sim_views
     from gcs.app import views as run_views
     from gcs.app.sim import apply, measure
     from gcs.control import make_controller
@@ -207,9 +208,9 @@ def test_per_cycle_objects_have_every_field(name: str) -> None:
     from gcs.runner.latency import LatencyCompensator
 
     spec = mission(name)
-    physics = run_views.physics_params(spec)
-    plant = Plant(physics, list(run_views.rate_loop_params(spec)),
-                  run_views.initial_state(spec, physics))
+    physics = sim_views.physics_params(spec)
+    plant = Plant(physics, list(sim_views.rate_loop_params(spec)),
+                  sim_views.initial_state(spec, physics))
     response = run_views.response_model(spec)
     cycle = ControlCycle(make_controller(views.controller_config(spec), views.trajectory(spec)),
                          views.trajectory(spec), run_views.thrust_models(spec), Recorder(plant.n),
