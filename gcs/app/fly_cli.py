@@ -37,7 +37,8 @@ def fail(message: object, code: int) -> int:
 _fail = fail
 
 
-def _parsed(text: str, convert: type, expected: str, ok) -> float:
+def parsed_arg(text: str, convert: type, expected: str, ok) -> float:
+    """argparse type helper: ``convert(text)``, refused in one line unless ``ok``."""
     try:
         value = convert(text)
     except ValueError:
@@ -49,28 +50,28 @@ def _parsed(text: str, convert: type, expected: str, ok) -> float:
 
 def seconds_arg(text: str) -> float:
     """argparse type: a positive number of seconds."""
-    return _parsed(text, float, "a positive number of seconds", lambda v: 0.0 < v < 1e6)
+    return parsed_arg(text, float, "a positive number of seconds", lambda v: 0.0 < v < 1e6)
 
 
 _seconds = seconds_arg
 
 
 def _port(text: str) -> int:
-    return _parsed(text, int, "a UDP port in 1..65535", lambda v: 1 <= v <= 65535)
+    return parsed_arg(text, int, "a UDP port in 1..65535", lambda v: 1 <= v <= 65535)
 
 
 def _probability(text: str) -> float:
-    return _parsed(text, float, "a probability in [0, 1]", lambda v: 0.0 <= v <= 1.0)
+    return parsed_arg(text, float, "a probability in [0, 1]", lambda v: 0.0 <= v <= 1.0)
 
 
 def _milliseconds(text: str) -> float:
-    return _parsed(text, float, "a number of milliseconds >= 0", lambda v: 0.0 <= v < 1e6)
+    return parsed_arg(text, float, "a number of milliseconds >= 0", lambda v: 0.0 <= v < 1e6)
 
 
 def _window(text: str) -> tuple[float, float]:
     start, sep, end = text.partition(":")
     expected = "START:END seconds with 0 <= START < END"
-    bounds = _parsed(start, float, expected, lambda v: 0.0 <= v < 1e6), _parsed(
+    bounds = parsed_arg(start, float, expected, lambda v: 0.0 <= v < 1e6), parsed_arg(
         end, float, expected, lambda v: 0.0 <= v < 1e6)
     if not sep or not bounds[0] < bounds[1]:
         raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")

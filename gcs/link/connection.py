@@ -278,3 +278,38 @@ def open_transport(endpoint: Endpoint, connect_timeout_s: float) -> Transport:
     if endpoint.kind == "tcp":
         return TcpClient(endpoint, connect_timeout_s)
     return SerialPort(endpoint)
+
+
+def udp_ports_free(base: int, count: int, host: str = "127.0.0.1") -> bool:
+    """Whether ports base .. base + count - 1 all bind for UDP on ``host`` (released again:
+    another process may take one before the caller binds it, so callers retry)."""
+    socks = []
+    try:
+        for port in range(base, base + count):
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            socks.append(s)
+            s.bind((host, port))
+    except OSError:
+        return False
+    finally:
+        for s in socks:
+            s.close()
+    return True
+
+
+def free_udp_port_bases(count: int, span: int = 1) -> list[int]:
+    """``count`` bases of ``span`` consecutive free loopback UDP ports, far apart, drawn at
+    random in 20000..59999 (several processes probing at once rarely meet)."""
+    import os
+    import random
+    import time
+
+    rng = random.Random(os.getpid() ^ time.monotonic_ns())
+    out: list[int] = []
+    while len(out) < count:
+        base = rng.randrange(20000, 60000)
+        if any(abs(base - b) <= span for b in out):
+            continue
+        if udp_ports_free(base, span):
+            out.append(base)
+    return out

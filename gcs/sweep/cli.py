@@ -15,6 +15,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from gcs.app.fly_cli import fail as _fail
+from gcs.app.fly_cli import parsed_arg
+from gcs.app.fly_cli import seconds_arg as _seconds
 from gcs.exit_codes import ExitCode
 
 if TYPE_CHECKING:  # the rest is imported when the command runs: `cooplift` starts fast
@@ -22,40 +24,15 @@ if TYPE_CHECKING:  # the rest is imported when the command runs: `cooplift` star
 
 
 def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
-    if not 0 <= value <= 4096:
-        raise argparse.ArgumentTypeError(f"expected a whole number in 0..4096, got {text!r}")
-    return value
+    return parsed_arg(text, int, "a whole number in 0..4096", lambda v: 0 <= v <= 4096)
 
 
 def _positive(text: str) -> int:
-    value = _count(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return value
+    return parsed_arg(text, int, "a whole number in 1..4096", lambda v: 1 <= v <= 4096)
 
 
 def _rate(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1.0
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a fraction in [0, 1], got {text!r}")
-    return value
-
-
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1.0
-    if not 0.0 < value < 1e6:
-        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
-    return value
+    return parsed_arg(text, float, "a fraction in [0, 1]", lambda v: 0.0 <= v <= 1.0)
 
 
 def _scheduler(text: str) -> str:

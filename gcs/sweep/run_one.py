@@ -98,27 +98,6 @@ def _simulate(spec: MissionSpec) -> tuple[dict[str, Any], bool]:
     return outcome.metrics, outcome.result.completed
 
 
-def _free_port_base(span: int) -> int:
-    """A base of ``span`` consecutive free loopback UDP ports (probed, then released)."""
-    import random
-
-    rng = random.Random(os.getpid() ^ time.monotonic_ns())
-    while True:
-        base = rng.randrange(20000, 60000)
-        socks = []
-        try:
-            for p in range(base, base + span):
-                s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                socks.append(s)
-                s.bind(("127.0.0.1", p))
-            return base
-        except OSError:
-            continue
-        finally:
-            for s in socks:
-                s.close()
-
-
 def _fly(spec: MissionSpec) -> tuple[dict[str, Any], bool]:
     """``cooplift fly`` in lockstep over the embedded bridge (a thread), its link faults
     from the mission's ``faults`` section, on free loopback ports, files in a temporary
@@ -127,6 +106,7 @@ def _fly(spec: MissionSpec) -> tuple[dict[str, Any], bool]:
     from gcs.app.fly import FlyOptions, fly
     from gcs.app.fly_setup import Ports, fly_views
     from gcs.exit_codes import ExitCode
+    from gcs.link.connection import free_udp_port_bases
 
     fv = fly_views(spec)
     if fv.feasibility_problem is not None:
@@ -134,7 +114,7 @@ def _fly(spec: MissionSpec) -> tuple[dict[str, Any], bool]:
     faults = sim_views.link_faults(spec)
     metrics: dict[str, Any] = {}
     for _ in range(FLY_PORT_TRIES):  # another process may take a probed port first
-        base = _free_port_base(2 * spec.n + 1)
+        (base,) = free_udp_port_bases(1, span=2 * spec.n + 1)
         ports = Ports(vehicle_base=base, gcs_base=base + spec.n, mocap=base + 2 * spec.n)
         with tempfile.TemporaryDirectory(prefix="cooplift-sweep-") as out:
             outcome = fly(spec, fv, FlyOptions(out_dir=Path(out), ports=ports, plots=False,
