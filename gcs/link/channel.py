@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from .connection import Addr, Transport
+from .fast_decode import decode_datagram
 from .mav import MAVLinkMessage, allow_px4_unsigned, mavlink, new_codec, setup_signing
 from .tlog import TlogWriter
 
@@ -73,13 +74,16 @@ class Channel:
         if self.transport.closed:
             return 0
         n = 0
+        fast = self._signing is None and not self.transport.is_stream
         for data, peer in self.transport.recv(self._max):
-            dec = self._decoder(peer)
-            msgs = dec.parse_buffer(data) or ()
-            if not self.transport.is_stream:
-                dec.buf = bytearray()
-                dec.buf_index = 0
-                dec.expected_length = mavlink.HEADER_LEN_V1 + 2
+            msgs = decode_datagram(data) if fast else None
+            if msgs is None:  # anything but the per-cycle frames: pymavlink's parser
+                dec = self._decoder(peer)
+                msgs = dec.parse_buffer(data) or ()
+                if not self.transport.is_stream:
+                    dec.buf = bytearray()
+                    dec.buf_index = 0
+                    dec.expected_length = mavlink.HEADER_LEN_V1 + 2
             for m in msgs:
                 if isinstance(m, mavlink.MAVLink_bad_data):
                     self.bad_frames += 1
