@@ -55,6 +55,8 @@ class _Plan:
         payload = frame[_HEADER:_HEADER + n]
         if n < self.size:
             payload += bytes(self.size - n)  # MAVLink 2 trims trailing zero bytes
+        elif n > self.size:
+            payload = payload[:self.size]  # a longer payload: pymavlink reads its start
         values = self.cls.unpacker.unpack(payload)
         args = [values[tip] if count == 1 else list(values[tip:tip + count])
                 for tip, count in self.fields]

@@ -103,3 +103,21 @@ def test_anything_else_is_left_to_pymavlink() -> None:
     signed.signing.sign_outgoing = True
     assert decode_datagram(_frame(mavlink.MAVLink_command_ack_message(31011, 0), signed)) is None
     assert decode_datagram(b"\xfe" + att[1:]) is None
+
+
+def _reframed(frame: bytes, payload: bytes, crc_extra: int) -> bytes:
+    """``frame`` with another payload and a CRC that fits it (a peer's own framing)."""
+    from fastcrc.crc16 import mcrf4xx
+
+    head = bytes([frame[0], len(payload)]) + frame[2:10]
+    crc = mcrf4xx(head[1:] + payload + bytes([crc_extra]), 0xFFFF)
+    return head + payload + bytes([crc & 0xFF, crc >> 8])
+
+
+def test_a_payload_longer_than_its_message_is_read_as_pymavlink_reads_it() -> None:
+    """Found by tests/fuzz: a COMMAND_ACK id over 25 bytes with a good CRC."""
+    ack = mavlink.MAVLink_command_ack_message
+    base = _frame(ack(31011, 0, 100, 1230, 255, 190))
+    forged = _reframed(base, bytes(range(1, 26)), ack.crc_extra)
+    [fast], [ref] = decode_datagram(forged), _pymavlink(forged)
+    assert type(fast) is type(ref) and fast.to_dict() == ref.to_dict()
