@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import replace
+from pathlib import Path
 
 from bridge_gcs_client import LOCKSTEP_CMD, Gcs, M, acks
 
 from sim_bridge.runtime.config import LockstepConfig
 from sim_bridge.runtime.presets import ground_vehicles
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_time_is_frozen_until_ticked_and_heartbeats_still_come(start_bridge):
@@ -79,17 +82,18 @@ def test_gcs_link_on_its_own_port(start_bridge):
         qgc.close()
 
 
-def test_bridge_process_serves_lockstep_and_stops():
-    from sim_bridge.bridge import BridgeProcess
+def test_the_bridge_child_process_serves_lockstep_and_stops(tmp_path) -> None:
+    """``cooplift bridge`` in a child process (what ``fly --bridge-process`` starts)."""
+    from gcs.app.fly import BridgeProcess
 
-    s = ground_vehicles(1, port_base=27780, remote_base=27740)
+    mission = ROOT / "mission_configs" / "free-flying-quad.yaml"
+    args = ["--lockstep", "--port-base", "27780", "--gcs-port-base", "27740",
+            "--mocap-port", "27799"]
     gcs = Gcs([27740], [27780])
-    bp = BridgeProcess(*s.args()).start()
+    bp = BridgeProcess(mission, args, tmp_path / "bridge.log", 180.0)
     try:
-        assert "udp://127.0.0.1:27780" in bp.describe()
-        assert gcs.run_steps(5, [1]) == 50
+        assert gcs.run_steps(5, [1]) == 50  # five 10 ms steps of simulated time
     finally:
         bp.stop()
         gcs.close()
-    with BridgeProcess(*s.args()):  # the ports are free again
-        pass
+    BridgeProcess(mission, args, tmp_path / "again.log", 180.0).stop()  # the ports are free
