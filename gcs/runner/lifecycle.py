@@ -73,6 +73,7 @@ class FlightRunner:
         self._last_phase = Phase.CONNECT
         self.offboard_since: float | None = None
         self.landed_since: dict[int, float] = {}
+        self.still_since: dict[int, float] = {}  # vehicles on the ground at rest since
         self.arm_todo: list[int] | None = None
         self.rates_pending: list[tuple[int, list[PendingCommand]]] | None = None
         self.setpoints_sent = 0

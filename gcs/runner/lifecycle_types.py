@@ -38,7 +38,9 @@ class FlyPlan:
 
     feasibility_problem: the preflight's first violation (None: feasible).
     stream_s: setpoints streamed before OFFBOARD. preflight_timeout_s: to get fresh
-    telemetry and health. min_battery: fraction (0..1) below which preflight fails.
+    telemetry and health. ground_settle_s, ground_still_mps: a vehicle on the ground is
+    anchored once its position estimate has moved slower than this for that long.
+    min_battery: fraction (0..1) below which preflight fails.
     telemetry_rates_hz: message -> Hz asked of every vehicle (SET_MESSAGE_INTERVAL).
     land_timeout_s: END land -> everyone disarmed. disarm_after_s: landed this long
     and still armed -> DISARM sent. max_wall_s: wall-time guard of the whole run.
@@ -54,6 +56,8 @@ class FlyPlan:
     feasibility_problem: str | None = None
     connect_timeout_s: float = 10.0
     preflight_timeout_s: float = 5.0
+    ground_settle_s: float = 1.0
+    ground_still_mps: float = 0.2
     stream_s: float = 0.5
     min_battery: float = 0.2
     land_timeout_s: float = 60.0

@@ -11,6 +11,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from gcs.exit_codes import ExitCode
 from gcs.link import Measurements
 from gcs.link.mav import mavlink
@@ -67,6 +69,13 @@ def preflight(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) 
             run.finish(ExitCode.FAILED, "preflight: a take-off from the ground is "
                        "supported for one vehicle only")
             return
+        if not _standing_still(run, m, now, 0):
+            if waited >= plan.preflight_timeout_s:
+                speed = float(np.linalg.norm(m.v_Q[0]))
+                run.finish(ExitCode.FAILED, f"preflight: {vehicles[0].name} is on the ground "
+                           f"but its position estimate still moves ({speed:.2f} m/s): the "
+                           "EKF has not settled")
+            return
         run.trajectory = AnchoredTrajectory(run.trajectory, m.x_Q[0], plan.takeoff)
         run.standing_z = [float(m.x_Q[0][2])]  # the fence takes it in (admit_ground)
         run.takeoff_s = run.trajectory.takeoff_s
@@ -75,6 +84,17 @@ def preflight(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) 
     run.enter(Phase.STREAM, "preflight passed", battery=run.battery,
               on_ground=grounded)
     stream(run, m, now, ticked)
+
+
+def _standing_still(run: FlightRunner, m: Measurements, now: float, i: int) -> bool:
+    """Whether vehicle i's estimate has been at rest for ``plan.ground_settle_s``: a real
+    EKF just booted reports a vehicle on the ground rising at 1.5 m/s and a metre up
+    for a second or two (PX4 SIH), and a take-off anchored there starts from nowhere."""
+    plan = run.plan
+    if float(np.linalg.norm(m.v_Q[i])) > plan.ground_still_mps:
+        run.still_since.pop(i, None)
+        return False
+    return now - run.still_since.setdefault(i, now) >= plan.ground_settle_s
 
 
 def stream(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) -> None:

@@ -89,3 +89,26 @@ def test_gaps_are_counted_once_per_episode_and_the_log_survives_a_kill(tmp_path)
     assert [e["event"] for e in events] == ["telemetry_gap", "telemetry_gap"]
     assert events[0]["duration_s"] == pytest.approx(0.28, abs=1e-6)
     assert events[1].get("open") is True
+
+
+def test_a_vehicle_on_the_ground_is_anchored_once_its_estimate_is_at_rest() -> None:
+    """PX4 SIH just booted: its EKF reports the standing vehicle rising at 1.5 m/s, a
+    metre up, for a second or two; anchoring the take-off there flew into the fence."""
+    from types import SimpleNamespace
+
+    from gcs.runner.lifecycle_types import FlyPlan
+    from gcs.runner.phases import _standing_still
+
+    run = SimpleNamespace(plan=FlyPlan(mission="m", n=1, has_load=False, duration_s=1.0,
+                                       control_period_s=0.01), still_since={})
+
+    def at(vz: float) -> Measurements:
+        return Measurements(0.0, np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)),
+                            np.zeros((1, 3)), np.array([[0.0, 0.0, vz]]))
+
+    assert not _standing_still(run, at(-1.5), 0.0, 0)
+    assert not _standing_still(run, at(-0.1), 0.5, 0)  # at rest from 0.5 s on
+    assert not _standing_still(run, at(0.05), 1.4, 0)
+    assert _standing_still(run, at(0.0), 1.5, 0)  # a second at rest
+    assert not _standing_still(run, at(0.5), 1.6, 0)  # moved again: start over
+    assert not _standing_still(run, at(0.0), 2.0, 0)
