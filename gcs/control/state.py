@@ -161,6 +161,16 @@ class ControllerState:
         return obj
 
     @classmethod
+    def measured(cls, t: float, R: np.ndarray, omega: np.ndarray, x_Q: np.ndarray,
+                 v_Q: np.ndarray, x_l: np.ndarray | None = None,
+                 v_l: np.ndarray | None = None) -> ControllerState:
+        """From what was measured: the vehicles' positions, and the load's when there
+        is one (``from_positions``), else the vehicles alone (``from_vehicles``)."""
+        if x_l is None:
+            return cls.from_vehicles(t, x_Q, v_Q, R, omega)
+        return cls.from_positions(t, x_l, v_l, x_Q, v_Q, R, omega)
+
+    @classmethod
     def from_vehicles(cls, t: float, x_Q: np.ndarray, v_Q: np.ndarray, R: np.ndarray,
                       omega: np.ndarray) -> ControllerState:
         """No load (free-flying-quad)."""

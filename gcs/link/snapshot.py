@@ -62,11 +62,8 @@ class Measurements:
 
         if self.stale:
             raise ValueError(f"measurements: stale sources {', '.join(self.stale)}")
-        R = quat_to_rotation(self.quat)
-        if self.x_l is None:
-            return ControllerState.from_vehicles(self.t, self.x_Q, self.v_Q, R, self.omega)
-        return ControllerState.from_positions(self.t, self.x_l, self.v_l, self.x_Q, self.v_Q, R,
-                                              self.omega)
+        return ControllerState.measured(self.t, quat_to_rotation(self.quat), self.omega,
+                                        self.x_Q, self.v_Q, self.x_l, self.v_l)
 
 
 def stale_sources(ages: Mapping[str, float], timeout_s: float) -> tuple[str, ...]:

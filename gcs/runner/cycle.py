@@ -154,9 +154,7 @@ class ControlCycle:
 
     def controller_state(self, m: Measurements, R: np.ndarray | None = None) -> ControllerState:
         R = rotations(m.quat) if R is None else R
-        if m.x_l is None:
-            return ControllerState.from_vehicles(m.t, m.x_Q, m.v_Q, R, m.omega)
-        return ControllerState.from_positions(m.t, m.x_l, m.v_l, m.x_Q, m.v_Q, R, m.omega)
+        return ControllerState.measured(m.t, R, m.omega, m.x_Q, m.v_Q, m.x_l, m.v_l)
 
     def step(self, m: Measurements) -> CycleResult:
         R = rotations(m.quat)
