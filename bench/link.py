@@ -27,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from gcs.link import GroundLink, LinkConfig, VehicleEndpoint  # noqa: E402
+from gcs.link.connection import free_udp_port_bases  # noqa: E402
 
 
 class _Null:
@@ -35,11 +36,7 @@ class _Null:
 
 
 def _free_port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
+    return free_udp_port_bases(1, span=4)[0]
 
 
 def echo_peer(sysid: int, gcs_port: int, flood_s: float, stop: mp.Event) -> None:
@@ -192,8 +189,6 @@ def bench_lockstep(seconds: float) -> None:
     from sim_bridge.runtime.presets import ground_vehicles
 
     base = _free_port()
-    while base > 60000:
-        base = _free_port()
     setup = ground_vehicles(2, port_base=base + 2, remote_base=base)
     bridge = Bridge(*setup.args(), clock_mode=LOCKSTEP).start()
     clock = LockstepClock()

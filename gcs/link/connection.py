@@ -297,17 +297,31 @@ def udp_ports_free(base: int, count: int, host: str = "127.0.0.1") -> bool:
     return True
 
 
+def _ephemeral_port_floor() -> int:
+    """The lowest port the kernel hands out to sockets bound to port 0 (Linux's
+    ip_local_port_range; 32768 where it cannot be read)."""
+    try:
+        with open("/proc/sys/net/ipv4/ip_local_port_range") as f:
+            return int(f.read().split()[0])
+    except (OSError, ValueError, IndexError):
+        return 32768
+
+
 def free_udp_port_bases(count: int, span: int = 1) -> list[int]:
     """``count`` bases of ``span`` consecutive free loopback UDP ports, far apart, drawn at
-    random in 20000..59999 (several processes probing at once rarely meet)."""
+    random below the kernel's ephemeral range: a port in that range can be taken between
+    this probe and the caller's bind by any socket bound to port 0 (a client's, a
+    resolver's), which once failed a CI run. Several processes probing at once rarely
+    meet; callers that bind later leave room for ``base + 1000`` too."""
     import os
     import random
     import time
 
+    high = max(_ephemeral_port_floor(), 12000) - 1000 - span
     rng = random.Random(os.getpid() ^ time.monotonic_ns())
     out: list[int] = []
     while len(out) < count:
-        base = rng.randrange(20000, 60000)
+        base = rng.randrange(10000, high)
         if any(abs(base - b) <= span for b in out):
             continue
         if udp_ports_free(base, span):

@@ -31,6 +31,7 @@ from pymavlink import mavutil
 from pymavlink.dialects.v10 import common as mav1
 
 from gcs.link import GroundLink, LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
+from gcs.link.connection import free_udp_port_bases
 from gcs.link.mav import signing_timestamp
 
 ROUNDS = 150
@@ -42,9 +43,7 @@ WRONG_KEY = bytes(range(1, 33))
 
 
 def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    return free_udp_port_bases(1)[0]
 
 
 def _sender() -> socket.socket:

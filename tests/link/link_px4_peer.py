@@ -30,14 +30,6 @@ class _Null:
         return None
 
 
-def free_udp_port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
 def pump_until(link: GroundLink, cond: Callable[[], bool], timeout_s: float = 2.0,
                each: Callable[[], object] | None = None) -> bool:
     """Poll the link (calling ``each`` first, e.g. a peer's step) until ``cond()`` holds or

@@ -6,8 +6,9 @@ import time
 
 import numpy as np
 import pytest
-from link_px4_peer import free_udp_port, pump_until
+from link_px4_peer import pump_until
 from support.blocking import BlockingLink
+from support.ports import free_port_bases, free_udp_port
 
 from gcs.link import LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
 
@@ -22,11 +23,7 @@ def _ports(n: int) -> list[int]:
 @pytest.fixture
 def two_on_ground():
     # PX4 convention: vehicle i binds port_base + i and sends to remote_base + i
-    base = free_udp_port()
-    for _ in range(20):
-        base = free_udp_port()
-        if base < 60000:
-            break
+    base = free_port_bases(1, span=4)[0]
     setup = presets.ground_vehicles(2, port_base=base + 2, remote_base=base)
     bridge = bridge_mod.Bridge(*setup.args(), clock_mode=bridge_mod.REALTIME).start()
     link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),
@@ -91,9 +88,7 @@ def test_bridge_silent_vehicle_is_detected_stale(two_on_ground) -> None:
 
 
 def test_bridge_load_tracker_shares_vehicle_0_port_and_cables_match() -> None:
-    base = free_udp_port()
-    while base > 60000:
-        base = free_udp_port()
+    base = free_port_bases(1, span=6)[0]
     mocap = free_udp_port()
     setup = presets.carrying_formation(3, port_base=base + 3, remote_base=base, mocap_port=mocap,
                                        tilt_deg=30.0)
@@ -123,9 +118,7 @@ def test_bridge_load_tracker_shares_vehicle_0_port_and_cables_match() -> None:
 
 def test_bridge_signed_link() -> None:
     key = bytes(range(1, 33))
-    base = free_udp_port()
-    while base > 60000:
-        base = free_udp_port()
+    base = free_port_bases(1, span=6)[0]
     setup = presets.ground_vehicles(1, port_base=base + 1, remote_base=base, signing_key=key)
     bridge = bridge_mod.Bridge(*setup.args(), clock_mode=bridge_mod.REALTIME).start()
     link = BlockingLink(LinkConfig(vehicles=(VehicleEndpoint(f"udpin://:{base}"),),

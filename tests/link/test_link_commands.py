@@ -6,9 +6,10 @@ from __future__ import annotations
 import time
 
 import pytest
-from link_px4_peer import OFFBOARD, Px4Peer, free_udp_port
+from link_px4_peer import OFFBOARD, Px4Peer
 from pymavlink.dialects.v20 import common as mavlink
 from support.blocking import BlockingLink
+from support.ports import free_udp_port
 
 from gcs.link import GroundLink, LinkConfig, VehicleEndpoint
 

@@ -6,9 +6,10 @@ from __future__ import annotations
 import time
 
 import pytest
-from link_px4_peer import Px4Peer, free_udp_port
+from link_px4_peer import Px4Peer
 from support.blocking import BlockingLink
 from support.lockstep_client import Lockstep, LockstepClock, LockstepSettings
+from support.ports import free_udp_port
 
 from gcs.link import LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 import time
 
 import pytest
-from link_px4_peer import free_udp_port
 from support.blocking import BlockingLink
+from support.ports import free_udp_port
 
 from gcs.link import LinkConfig, VehicleEndpoint
 

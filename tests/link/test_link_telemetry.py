@@ -6,9 +6,10 @@ import math
 import time
 
 import numpy as np
-from link_px4_peer import Px4Peer, TrackerPeer, free_udp_port, pump_until
+from link_px4_peer import Px4Peer, TrackerPeer, pump_until
 from pymavlink.dialects.v20 import common as mavlink
 from support.blocking import BlockingLink
+from support.ports import free_udp_port
 
 from gcs.link import LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
 

@@ -9,9 +9,10 @@ import sys
 import time
 from pathlib import Path
 
-from link_px4_peer import Px4Peer, free_udp_port
+from link_px4_peer import Px4Peer
 from pymavlink import mavutil
 from support.blocking import BlockingLink
+from support.ports import free_udp_port
 
 from gcs.link import GroundLink, LinkConfig, VehicleEndpoint
 

@@ -10,4 +10,10 @@ def free_port_bases(count: int, span: int = 1) -> list[int]:
     return free_udp_port_bases(count, span)
 
 
-__all__ = ["free_port_bases", "udp_ports_free"]
+def free_udp_port() -> int:
+    """One free loopback UDP port, below the kernel's ephemeral range (a port bound to 0
+    and released can be handed to another socket before the test binds it)."""
+    return free_udp_port_bases(1)[0]
+
+
+__all__ = ["free_port_bases", "free_udp_port", "udp_ports_free"]

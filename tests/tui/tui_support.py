@@ -3,12 +3,11 @@ pilot wait that gives up after a bounded time."""
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from pathlib import Path
 
-from support.ports import udp_ports_free
+from support.ports import free_port_bases
 
 REPO = Path(__file__).resolve().parents[2]
 MISSIONS = REPO / "mission_configs"
@@ -39,16 +38,9 @@ async def wait_until(pilot: object, condition: Callable[[], bool], timeout_s: fl
         await pilot.pause(0.1)
 
 
-def free_udp_base(count: int, start: int | None = None, stop: int = 60000, step: int = 37
-                  ) -> int:
-    """A port P with P .. P + count - 1 free for UDP on 127.0.0.1 (checked by binding),
-    searched from a start that differs between runs (other suites probe ports too)."""
-    if start is None:
-        start = 20000 + (os.getpid() * 7919 + int(time.monotonic() * 1000)) % 30000
-    for base in list(range(start, stop - count, step)) + list(range(20000, start, step)):
-        if udp_ports_free(base, count):
-            return base
-    raise RuntimeError("no free UDP ports")
+def free_udp_base(count: int) -> int:
+    """A port P with P .. P + count - 1 free for UDP on 127.0.0.1 (checked by binding)."""
+    return free_port_bases(1, span=count)[0]
 
 
 def fly_port_args(n: int) -> tuple[str, ...]:
