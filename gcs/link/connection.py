@@ -297,6 +297,11 @@ def udp_ports_free(base: int, count: int, host: str = "127.0.0.1") -> bool:
     return True
 
 
+# PX4 SITL's and MAVLink's usual ports (14540.., 14550, 14580.., 18570..) lie in here; a
+# test drawing one would meet a PX4 or a default mission started beside it.
+MAVLINK_DEFAULT_PORTS = (14000, 19000)
+
+
 def _ephemeral_port_floor() -> int:
     """The lowest port the kernel hands out to sockets bound to port 0 (Linux's
     ip_local_port_range; 32768 where it cannot be read)."""
@@ -322,6 +327,8 @@ def free_udp_port_bases(count: int, span: int = 1) -> list[int]:
     out: list[int] = []
     while len(out) < count:
         base = rng.randrange(10000, high)
+        if base + span > MAVLINK_DEFAULT_PORTS[0] and base < MAVLINK_DEFAULT_PORTS[1]:
+            continue
         if any(abs(base - b) <= span for b in out):
             continue
         if udp_ports_free(base, span):
