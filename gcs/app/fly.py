@@ -220,7 +220,7 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
         sysids = [spec.bridge.sysid_start + i for i in range(spec.n)]
     else:
         urls, tracker, sysids = list(options.connect), options.tracker, options.sysids
-    cfg = link_config(spec, fv, urls, tracker, out / "flight.tlog", sysids)
+    cfg = link_config(spec, fv, urls, tracker, out / "flight.tlog", sysids, lockstep)
     link = GroundLink(cfg, clock=pacer.clock, wall=wall)
     plan = make_plan(spec, fv, **options.plan_overrides)
     monitor = FlyMonitor(FlyMonitorSettings(

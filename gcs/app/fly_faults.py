@@ -202,13 +202,13 @@ class _PumpingLink:
     def send_due(self) -> None:
         self.link.send_due()
 
-    def receive(self) -> None:
+    def receive(self, at: float | None = None) -> None:
         if not self.sent:
             self.rig.pump(self.t, (UPLINK, DOWNLINK))
             self.sent = True
         else:
             self.rig.pump(self.end_of_step, (DOWNLINK,))
-        self.link.receive()
+        self.link.receive(at)
 
     def wait_readable(self, timeout_s: float) -> bool:
         r, _, _ = select.select(self.socks, [], [], max(timeout_s, 0.0))

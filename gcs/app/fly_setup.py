@@ -170,8 +170,9 @@ def embedded_urls(spec: MissionSpec, ports: Ports = Ports()) -> tuple[list[str],
 
 def link_config(spec: MissionSpec, fv: FlyViews, vehicle_urls: list[str],
                 tracker_url: str | None, tlog_path: Path | None,
-                sysids: list[int | None] | None = None) -> LinkConfig:
-    """The ground link. URLs given twice need sysids: ``sysid_start + i`` is assumed."""
+                sysids: list[int | None] | None = None, lockstep: bool = False) -> LinkConfig:
+    """The ground link. URLs given twice need sysids: ``sysid_start + i`` is assumed.
+    ``lockstep``: the vehicles' clocks are the link's (``LinkConfig.shared_clock``)."""
     if len(vehicle_urls) != spec.n:
         raise ValueError(f"--connect: the mission has {spec.n} vehicles, got "
                          f"{len(vehicle_urls)} connection strings")
@@ -191,5 +192,6 @@ def link_config(spec: MissionSpec, fv: FlyViews, vehicle_urls: list[str],
         vehicles=vehicles, load_tracker=tracker, own_sysid=c.own_sysid, own_compid=c.own_compid,
         telemetry_timeout_s=spec.monitor.telemetry_timeout_s,
         telemetry_rates_hz={},  # asked by the lifecycle's PREFLIGHT (telemetry_rates)
-        signing_key=read_signing_key(spec.bridge.signing_key_file), tlog_path=tlog_path)
+        signing_key=read_signing_key(spec.bridge.signing_key_file), tlog_path=tlog_path,
+        shared_clock=lockstep)
 

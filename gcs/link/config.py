@@ -106,6 +106,9 @@ class LinkConfig:
     ack_dedupe_s: PX4 1.16 acknowledges DO_SET_MODE twice, up to ~11 ms apart; the
     same command is not resent to a vehicle until this long after its ACK.
     statustext_grace_s: after a refusal, how long to keep collecting PX4's reason text.
+    timesync_hz: TIMESYNC requests per second to each vehicle (``gcs.link.timesync``:
+    round trip, clock offset, sample ages); 0: none. shared_clock: the vehicles' clocks
+    are the link's (a lockstep bridge): TIMESYNC then measures the uplink delay itself.
     signing_key: 32-byte MAVLink 2 key; when set, every frame out is signed and
     unsigned input is dropped except HEARTBEAT/RADIO_STATUS/ADSB/COLLISION.
     """
@@ -130,6 +133,8 @@ class LinkConfig:
     max_datagrams_per_poll: int = 10_000
     tcp_connect_timeout_s: float = 2.0
     statustext_history: int = 200
+    timesync_hz: float = 5.0
+    shared_clock: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "vehicles", tuple(self.vehicles))
@@ -148,7 +153,7 @@ class LinkConfig:
                      "telemetry_timeout_s", "heartbeat_timeout_s",
                      "statustext_chunk_timeout_s", "tcp_connect_timeout_s"):
             _check_pos(name, getattr(self, name))
-        for name in ("ack_dedupe_s", "statustext_grace_s"):
+        for name in ("ack_dedupe_s", "statustext_grace_s", "timesync_hz"):
             _check_pos(name, getattr(self, name), allow_zero=True)
         if not isinstance(self.command_retries, int) or self.command_retries < 0:
             raise ValueError(f"command_retries: must be an integer >= 0, "

@@ -50,6 +50,7 @@ class GroundLink:
         self._by_channel: dict[int, list[VehicleLink]] = {}
         self._t0 = 0.0
         self._next_heartbeat = 0.0
+        self._next_timesync = 0.0
         self.unknown: dict[tuple[str, int, int], int] = {}
         self._setup_results: dict[int, tuple[CommandResult, ...]] = {}
         self._discovery_timeout = 0.0
@@ -92,7 +93,7 @@ class GroundLink:
             ch = self.channels[parse_url(ep.url).key]
             v = VehicleLink(i, cfg.vehicle_name(i), ep, ch, cfg.own_sysid, cfg.own_compid,
                             self._timing, cfg.statustext_chunk_timeout_s, self.wall,
-                            cfg.statustext_history)
+                            cfg.statustext_history, cfg.shared_clock)
             self.vehicles.append(v)
             self._by_channel.setdefault(id(ch), []).append(v)
         if cfg.load_tracker is not None:
@@ -118,22 +119,26 @@ class GroundLink:
         self.close()
 
     # -- pumping ----------------------------------------------------------------
-    def receive(self) -> int:
+    def receive(self, at: float | None = None) -> int:
         """Read and route everything pending, sending nothing. Never blocks. Returns the
         number of frames received. A lockstep wait uses this alone, so that whatever the
         link sends goes out at the start of a cycle, before the step's tick: the bridge
-        then sees the same frames in the same step whatever the machine's speed."""
-        now = self.clock.now()
+        then sees the same frames in the same step whatever the machine's speed.
+        ``at``: the receive time to stamp the frames with (default the clock's now; a
+        lockstep wait stamps what the step produced with the step's end)."""
+        now = self.clock.now() if at is None else at
         n = 0
         for ch in self.channels.values():
             n += ch.poll(lambda m, _p, ch=ch: self._dispatch(ch, m, now))
         return n
 
     def send_due(self) -> None:
-        """Send due heartbeats and advance the commands (retries, the next queued one)."""
+        """Send due heartbeats and TIMESYNC requests and advance the commands (retries,
+        the next queued one)."""
         now = self.clock.now()
         if now >= self._next_heartbeat:
             self._send_heartbeats(now)
+        self._send_timesync(now)
         for v in self.vehicles:
             v.tick(now)
 
@@ -164,6 +169,20 @@ class GroundLink:
         self._next_heartbeat += period
         if self._next_heartbeat <= now:  # fell behind (a long stall): do not burst
             self._next_heartbeat = now + period
+
+    def _send_timesync(self, now: float) -> None:
+        """TIMESYNC requests to every bound vehicle when due. Sent before a cycle's
+        setpoints where there are any (``send_rates_thrust``), so that a request takes
+        the setpoints' path: in lockstep what follows the step's tick waits a step."""
+        hz = self.config.timesync_hz
+        if hz <= 0 or now < self._next_timesync:
+            return
+        for v in self.vehicles:
+            if v.bound:
+                v.send(v.timesync.request(now))
+        self._next_timesync += 1.0 / hz
+        if self._next_timesync <= now:  # fell behind (a long stall): do not burst
+            self._next_timesync = now + 1.0 / hz
 
     def _dispatch(self, ch: Channel, msg: MAVLinkMessage, now: float) -> None:
         if self.load is not None and self.load.channel is ch and self.load.accepts(msg):
@@ -325,6 +344,7 @@ class GroundLink:
         v = self._vehicle(i)
         sp = make_rates_thrust(rates, thrust)
         now = self.clock.now()
+        self._send_timesync(now)
         v.last_setpoint = (now, sp)
         if v.sysid is None:
             return False

@@ -8,11 +8,16 @@ tracker's own channel, never taken from a vehicle.
 from __future__ import annotations
 
 import math
+from collections import deque
+
+import numpy as np
 
 from .channel import Channel
 from .config import LoadTrackerEndpoint
 from .mav import MAVLinkMessage, mavlink
 from .telemetry import AttitudeSample, PositionSample, decode_odometry
+
+RECENT_SAMPLES = 128  # 1.3 s at the tracker's 100 Hz: beyond any delay the link flies
 
 
 class LoadTrackerLink:
@@ -28,6 +33,8 @@ class LoadTrackerLink:
         self.first_seen: float | None = None
         self.rejected = 0
         self.last_problem = ""
+        # the last samples, for the load at the instant the vehicles were sampled
+        self._recent: deque[PositionSample] = deque(maxlen=RECENT_SAMPLES)
 
     @property
     def found(self) -> bool:
@@ -57,8 +64,27 @@ class LoadTrackerLink:
                 self.last_problem = d.problem
             if d.position is not None and (self.position is None or t >= self.position.t):
                 self.position = d.position
+                self._recent.append(d.position)
             if d.attitude is not None:
                 self.attitude = d.attitude
 
     def age(self, now: float) -> float:
         return now - self.position.t if self.position is not None else math.inf
+
+    def position_at(self, t: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """The load's (position, velocity) at receive time ``t``, interpolated between the
+        samples around it (the oldest or newest kept outside them); None before one.
+        The tracker answers no TIMESYNC: its samples are taken as fresh on receipt."""
+        rec = self._recent
+        if not rec:
+            return None
+        if t >= rec[-1].t:
+            return rec[-1].x, rec[-1].v
+        if t <= rec[0].t:
+            return rec[0].x, rec[0].v
+        j = len(rec) - 1
+        while rec[j - 1].t > t:
+            j -= 1
+        a, b = rec[j - 1], rec[j]
+        w = 0.0 if b.t <= a.t else (t - a.t) / (b.t - a.t)
+        return a.x + w * (b.x - a.x), a.v + w * (b.v - a.v)

@@ -22,6 +22,30 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True)
+class SampleTiming:
+    """How old each vehicle's newest samples are and how long a command takes to reach
+    it, per vehicle (n,), s: ``attitude_age``, ``position_age`` from the samples' own
+    stamps through TIMESYNC's clock offset (their receive ages where a vehicle is not
+    synchronized yet, ``synced`` False); ``uplink`` half TIMESYNC's round trip
+    (0 unsynchronized), ``rtt`` the round trip (NaN). ``load_age``: the load tracker's
+    newest sample, from its receipt (the tracker answers no TIMESYNC; NaN without one).
+    ``ref_age``: the vehicles' mean position age; ``x_l_ref``, ``v_l_ref``: the load
+    then, from the tracker's recent samples (None without a tracker), so that one
+    state of one instant can be formed with vehicle samples a slow link delivered late.
+    """
+
+    attitude_age: np.ndarray
+    position_age: np.ndarray
+    uplink: np.ndarray
+    rtt: np.ndarray
+    synced: np.ndarray
+    load_age: float = math.nan
+    ref_age: float = 0.0
+    x_l_ref: np.ndarray | None = None
+    v_l_ref: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
 class Measurements:
     """Everything measured, at clock time ``t``; NaN rows where a source never spoke.
 
@@ -29,7 +53,8 @@ class Measurements:
     x_Q, v_Q (n, 3) in the tracker's frame; x_l, v_l (3,) or None without a load or
     tracker. tensions (n,): only the simulator measures them (None over a link).
     ages: source name -> age (s) of its newest sample (inf if none); stale: sources
-    older than the link's telemetry timeout.
+    older than the link's telemetry timeout. timing: the samples' ages and each
+    uplink's delay where a link measured them (None in ``sim``: no link, no delay).
     """
 
     t: float
@@ -42,6 +67,7 @@ class Measurements:
     tensions: np.ndarray | None = None
     ages: Mapping[str, float] = field(default_factory=dict)
     stale: tuple[str, ...] = ()
+    timing: SampleTiming | None = None
 
     @property
     def ok(self) -> bool:
@@ -79,19 +105,34 @@ def build_measurements(t: float, vehicles: Sequence[VehicleLink], load: LoadTrac
     x_Q = np.full((n, 3), np.nan)
     v_Q = np.full((n, 3), np.nan)
     ages: dict[str, float] = {}
+    att_age, pos_age = np.full(n, math.inf), np.full(n, math.inf)
+    uplink, rtt, synced = np.zeros(n), np.full(n, math.nan), np.zeros(n, dtype=bool)
     for i, v in enumerate(vehicles):
-        tel = v.telemetry
+        tel, sync = v.telemetry, v.timesync
+        synced[i] = sync.synced
+        if synced[i]:
+            uplink[i], rtt[i] = sync.uplink_s, sync.rtt_s
         if tel.attitude is not None:
             quat[i], omega[i] = tel.attitude.quat, tel.attitude.omega
+            att_age[i] = (sync.age(tel.attitude.t_source, t) if synced[i]
+                          else tel.attitude_age(t))
         if tel.position is not None:
             x_Q[i] = tel.position.x + np.asarray(v.endpoint.local_origin_ned, dtype=float)
             v_Q[i] = tel.position.v
+            pos_age[i] = (sync.age(tel.position.t_source, t) if synced[i]
+                          else tel.position_age(t))
         ages[f"{v.name}.attitude"] = tel.attitude_age(t)
         ages[f"{v.name}.position"] = tel.position_age(t)
     x_l = v_l = None
+    load_age = math.nan
     if load is not None:
-        ages["load"] = load.age(t)
+        ages["load"] = load_age = load.age(t)
         if load.position is not None:
             x_l, v_l = load.position.x.copy(), load.position.v.copy()
+    finite = pos_age[np.isfinite(pos_age)]
+    ref_age = max(float(finite.mean()), 0.0) if finite.size else 0.0
+    at_ref = load.position_at(t - ref_age) if load is not None else None
+    timing = SampleTiming(att_age, pos_age, uplink, rtt, synced, load_age, ref_age,
+                          *(at_ref if at_ref is not None else (None, None)))
     return Measurements(t, quat, omega, x_Q, v_Q, x_l, v_l, None, ages,
-                        stale_sources(ages, timeout_s))
+                        stale_sources(ages, timeout_s), timing)

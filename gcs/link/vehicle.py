@@ -17,6 +17,7 @@ from .px4_modes import mode_name
 from .setpoints import RatesThrust
 from .statustext import StatusText, StatusTextAssembler
 from .telemetry import VehicleTelemetry
+from .timesync import TimeSync
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,8 @@ class VehicleLink:
 
     def __init__(self, index: int, name: str, endpoint: VehicleEndpoint, channel: Channel,
                  own_sysid: int, own_compid: int, timing: CommandTiming,
-                 chunk_timeout_s: float, wall: Clock, text_history: int) -> None:
+                 chunk_timeout_s: float, wall: Clock, text_history: int,
+                 shared_clock: bool = False) -> None:
         self.index = index
         self.name = name
         self.endpoint = endpoint
@@ -76,6 +78,7 @@ class VehicleLink:
         self.heartbeat: HeartbeatState | None = None
         self.autopilot: AutopilotInfo | None = None
         self.telemetry = VehicleTelemetry()
+        self.timesync = TimeSync(shared_clock=shared_clock)
         # bounded for a long flight; the tlog keeps every text
         self.texts: deque[StatusText] = deque(maxlen=text_history)
         self._assembler = StatusTextAssembler(chunk_timeout_s)
@@ -121,6 +124,8 @@ class VehicleLink:
         if kind == "HEARTBEAT":
             self.heartbeat = HeartbeatState(t, msg.type, msg.autopilot, msg.base_mode,
                                             msg.custom_mode, msg.system_status)
+        elif kind == "TIMESYNC":
+            self.timesync.on_message(msg, t)
         elif kind == "COMMAND_ACK":
             self.commands.on_ack(msg, t)
         elif kind == "STATUSTEXT":

@@ -24,7 +24,7 @@ from gcs.link.snapshot import Measurements
 from gcs.link.thrust_model import ThrustModel
 from gcs.trajectory import Trajectory
 
-from .latency import LatencyCompensator
+from .latency import LatencyCompensator, align_to_reference
 from .monitor import SafetyMonitor
 from .recorder import CycleRecord, Recorder
 
@@ -158,9 +158,11 @@ class ControlCycle:
 
     def step(self, m: Measurements) -> CycleResult:
         R = rotations(m.quat)
-        state = self.controller_state(m, R)
         if self.compensator is not None:
-            state = self.compensator.predict(state)
+            state, delay = align_to_reference(m, R)
+            state = self.compensator.predict(state, delay)
+        else:
+            state = self.controller_state(m, R)
         out: ControlOutput = self.controller.compute(state)
         thrust_n = np.asarray(out.thrust_n, dtype=float)
         normalized = np.array([tm.normalized(T) for tm, T in zip(self.thrust_models,
@@ -169,7 +171,7 @@ class ControlCycle:
                          thrust_n=thrust_n, thrust_normalized=normalized,
                          thrust_vectors=np.asarray(out.thrust_vectors, dtype=float))
         if self.compensator is not None:
-            self.compensator.commanded(sp.body_rates, sp.thrust_n, sp.thrust_vectors)
+            self.compensator.commanded(sp.body_rates, sp.thrust_n, sp.thrust_vectors, m.t)
         jet = self.trajectory.jet(m.t)
         x_ld = jet[0]
         # the vehicles' nominal references at t (the controller's own are at its

@@ -113,17 +113,22 @@ class FlyMonitor:
         """Slack cables, each condition held for ``slack_time_s``. The length test uses
         fresh positions only (a stale vehicle is the link monitor's business), each
         moved to the snapshot time with its velocity: the tracker and the vehicles
-        sample at their own instants, which at 3 m/s is centimetres apart."""
+        sample at their own instants, which at 3 m/s is centimetres apart, and a slow
+        link delivers a vehicle's samples late (their age from their own stamps where
+        TIMESYNC gave the vehicle's clock: ``Measurements.timing``)."""
         lengths = self.s.cable_lengths
         if lengths is None or m.x_l is None:
             return None
         age_l = m.ages.get("load", math.inf)
         x_l = m.x_l + m.v_l * age_l if math.isfinite(age_l) else m.x_l
+        tm = m.timing
         slack: dict[int, str] = {}
         for i, ell in enumerate(lengths):
             age = m.ages.get(f"{names[i]}.position", math.inf)
             if age > self.s.gap_s or age_l > self.s.gap_s:
                 continue
+            if tm is not None and tm.synced[i] and math.isfinite(tm.position_age[i]):
+                age = float(tm.position_age[i])
             d = float(np.linalg.norm(x_l - (m.x_Q[i] + m.v_Q[i] * age)))
             if d < self.s.slack_length_ratio * ell:
                 slack[i] = f"slack (vehicle-load distance {d:.3f} m, cable {ell:g} m)"

@@ -13,6 +13,7 @@ Transport-independent: ``fly`` uses it as ``sim`` does.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +21,8 @@ from numba import njit
 
 from gcs.control import ControllerState
 from gcs.control.predict import predict
+from gcs.control.predict_kernel import rotate_all
+from gcs.link.snapshot import Measurements
 
 
 @dataclass(frozen=True)
@@ -57,8 +60,33 @@ def _relax(a: np.ndarray, b: np.ndarray, w: float) -> np.ndarray:
     return out.reshape(a.shape)
 
 
+@dataclass(frozen=True)
+class LinkDelay:
+    """What the link measured this cycle: ``lead_s``, how old the (aligned) measured
+    state is; ``uplink_s`` (n,), how long a command takes to reach each vehicle."""
+
+    lead_s: float
+    uplink_s: np.ndarray
+
+
+# a command history this long covers any delay the link keeps flying under (its
+# telemetry timeout is 0.5 s); older commands can no longer be acting
+HISTORY_S = 1.0
+
+
 class LatencyCompensator:
-    """``predict(state) -> state at t + horizon``; ``commanded(output)`` after each cycle."""
+    """``predict(state, delay) -> state when the next command acts``; ``commanded(t, ...)``
+    after each cycle.
+
+    Without a measured delay (``sim``) the state is predicted ``horizon_s`` ahead under
+    the last command. With one (``fly``: TIMESYNC and the samples' stamps,
+    ``gcs.link.timesync``), a Smith predictor: from the moment the state was measured
+    (``lead_s`` ago) to the moment the command now computed acts (``uplink_s`` ahead,
+    plus ``horizon_s``), each vehicle is driven by the commands that were actually in
+    effect on it over that interval, the ones sent up to ``uplink_s`` before, taken from
+    the history of commands sent; body rates and rotor thrust relax toward each with
+    their first-order time constants.
+    """
 
     def __init__(self, model: ResponseModel) -> None:
         self.model = model
@@ -72,8 +100,13 @@ class LatencyCompensator:
         self._w_thrust = _mean_relaxation(model.thrust_time_constant_s, h) if h > 0 else 0.0
         tau_T = model.thrust_time_constant_s
         self._alpha = 1.0 if tau_T <= 0 else 1.0 - math.exp(-model.control_period_s / tau_T)
+        # (time sent, body rates, thrust): the commands of the last HISTORY_S
+        self._history: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
+        self._rotor_t: float | None = None  # the rotor thrust estimate is at this time
+        self._rotor: np.ndarray | None = None
 
-    def predict(self, state: ControllerState) -> ControllerState:
+    def predict(self, state: ControllerState, delay: LinkDelay | None = None
+                ) -> ControllerState:
         m = self.model
         if m.horizon_s <= 0.0 or self._thrust is None:
             return state
@@ -81,16 +114,79 @@ class LatencyCompensator:
             return predict(state, m.horizon_s, load_mass=m.load_mass, quad_masses=self._mQ,
                            cable_lengths=self._l, gravity=m.gravity,
                            thrust_vectors=self._thrust, substeps=1)
+        if delay is not None and (delay.lead_s > 0.0 or np.any(delay.uplink_s > 0.0)):
+            return self._predict_delayed(state, delay)
         # compiled: as array expressions each of the three operations per line costs ~1 us
         rates = _relax(self._rates, state.omega, self._w_rates)
         thrust = _relax(self._thrust, self._thrust_est, self._w_thrust)
-        return predict(state, m.horizon_s, load_mass=m.load_mass, quad_masses=self._mQ,
+        return self._predict(state, m.horizon_s, thrust, rates)
+
+    def _predict(self, state: ControllerState, dt: float, thrust: np.ndarray,
+                 rates: np.ndarray) -> ControllerState:
+        m = self.model
+        return predict(state, dt, load_mass=m.load_mass, quad_masses=self._mQ,
                        cable_lengths=self._l, gravity=m.gravity, thrust_n=thrust,
                        body_rates=rates, substeps=1)
 
+    def _segments(self, t_a: float, t_b: float, up: np.ndarray
+                  ) -> list[tuple[float, np.ndarray, np.ndarray]]:
+        """[t_a, t_b] cut where any vehicle's acting command changes: (length, rates
+        (n, 3), thrust (n,)) of the command acting on each vehicle in each piece."""
+        hist = self._history
+        sent = np.array([h[0] for h in hist])
+        acts = sent[:, None] + up[None, :]  # (K, n): when command k starts acting on i
+        cuts = np.unique(acts[(acts > t_a) & (acts < t_b)])
+        edges = [t_a, *cuts.tolist(), t_b]
+        cols = np.arange(up.shape[0])
+        out = []
+        for a, b in zip(edges[:-1], edges[1:], strict=True):
+            if b - a <= 1e-9:
+                continue
+            mid = 0.5 * (a + b)
+            k = np.maximum((acts <= mid).sum(axis=0) - 1, 0)  # (n,) acting command index
+            rates = np.stack([hist[j][1][i] for i, j in zip(cols, k, strict=True)])
+            thrust = np.array([hist[j][2][i] for i, j in zip(cols, k, strict=True)])
+            out.append((b - a, rates, thrust))
+        return out
+
+    def _rotor_thrust_at(self, t: float, up: np.ndarray) -> np.ndarray:
+        """The rotors' thrust at t: the first-order response to the acting commands,
+        advanced from the last estimate (never backwards: a later call for an earlier
+        t gets the estimate it has)."""
+        tau = self.model.thrust_time_constant_s
+        if self._rotor is None:
+            self._rotor_t, self._rotor = self._history[0][0], self._history[0][2].copy()
+        if t > self._rotor_t:
+            for h, _, cmd in self._segments(self._rotor_t, t, up):
+                decay = 0.0 if tau <= 0 else math.exp(-h / tau)
+                self._rotor = cmd + (self._rotor - cmd) * decay
+            self._rotor_t = t
+        return self._rotor
+
+    def _predict_delayed(self, state: ControllerState, delay: LinkDelay) -> ControllerState:
+        m = self.model
+        up = np.asarray(delay.uplink_s, dtype=float)
+        now = state.t
+        t0, t_end = now - delay.lead_s, now + float(up.mean()) + m.horizon_s
+        tau_r, tau_T = m.rate_time_constant_s, m.thrust_time_constant_s
+        omega = np.asarray(state.omega, dtype=float)
+        rotor = self._rotor_thrust_at(t0, up)
+        st = ControllerState.trusted(t0, state.R, state.omega, state.x_l, state.v_l, state.q,
+                                     state.dq, state.x_Q, state.v_Q)
+        for h, rates_cmd, thrust_cmd in self._segments(t0, t_end, up):
+            w_r, w_T = _mean_relaxation(tau_r, h), _mean_relaxation(tau_T, h)
+            rates = rates_cmd + (omega - rates_cmd) * w_r
+            thrust = thrust_cmd + (rotor - thrust_cmd) * w_T
+            st = self._predict(st, h, thrust, rates)
+            omega = rates_cmd + (omega - rates_cmd) * (math.exp(-h / tau_r) if tau_r > 0 else 0)
+            rotor = thrust_cmd + (rotor - thrust_cmd) * (math.exp(-h / tau_T) if tau_T > 0 else 0)
+        return ControllerState.trusted(st.t, st.R, state.omega, st.x_l, st.v_l, st.q, st.dq,
+                                       st.x_Q, st.v_Q)
+
     def commanded(self, body_rates: np.ndarray, thrust_n: np.ndarray,
-                  thrust_vectors: np.ndarray) -> None:
-        """Record the command just sent (it acts from now on)."""
+                  thrust_vectors: np.ndarray, t: float | None = None) -> None:
+        """Record the command just sent at ``t`` (it acts from now on, or an uplink
+        delay later)."""
         if self.model.ideal_thrust:
             self._thrust = np.array(thrust_vectors, dtype=float)
             return
@@ -100,3 +196,33 @@ class LatencyCompensator:
         self._thrust_est = _relax(est, cmd, self._alpha)
         self._rates = np.array(body_rates, dtype=float)
         self._thrust = cmd
+        if t is not None:
+            hist = self._history
+            hist.append((float(t), self._rates, cmd))
+            while len(hist) > 2 and hist[1][0] < t - HISTORY_S:
+                hist.popleft()
+
+
+def align_to_reference(m: Measurements, R: np.ndarray
+                       ) -> tuple[ControllerState, LinkDelay | None]:
+    """The measured state at one instant, the vehicles' mean sample time (``ref_age``
+    ago): the load there from the tracker's recent samples, each vehicle's position and
+    attitude moved to it by its own velocity and body rates over the few milliseconds
+    its samples differ; the cables' directions are then taken from positions of one
+    moment, and the prediction starts from it. Without a link's timing (``sim``), the
+    state as measured and no delay.
+    """
+    tm = m.timing
+    if tm is None:
+        return ControllerState.measured(m.t, R, m.omega, m.x_Q, m.v_Q, m.x_l, m.v_l), None
+    ref = tm.ref_age
+    dt_pos = np.where(np.isfinite(tm.position_age), tm.position_age - ref, 0.0)
+    dt_att = np.where(np.isfinite(tm.attitude_age), tm.attitude_age - ref, 0.0)
+    x_Q = m.x_Q + m.v_Q * dt_pos[:, None]
+    R = rotate_all(R, m.omega * dt_att[:, None], 1.0)
+    x_l, v_l = m.x_l, m.v_l
+    if x_l is not None and tm.x_l_ref is not None:
+        x_l, v_l = tm.x_l_ref, tm.v_l_ref
+    state = ControllerState.measured(m.t, R, m.omega, x_Q, m.v_Q, x_l, v_l)
+    lead = min(ref, HISTORY_S / 2)
+    return state, LinkDelay(lead, np.clip(tm.uplink, 0.0, HISTORY_S / 2))

@@ -180,8 +180,11 @@ class LockstepPacer:
         # again until it speaks: a dead link costs one grace period, not one per cycle)
         expect = {i for i in range(len(link.vehicles)) if i not in self._silent}
         first: float | None = None
+        # what arrives now was sent at the end of the step the ticks asked for (its
+        # samples stamped then): receive times, hence ages, on that instant
+        step_end = self.clock.now() + self.step_s
         while True:
-            link.receive()  # nothing sent mid-step (GroundLink.receive)
+            link.receive(at=step_end)  # nothing sent mid-step (GroundLink.receive)
             now = self.wall.now()
             fresh = {i for i, m in self._markers.items() if m > self._last_marker_ms}
             if fresh and first is None:
