@@ -29,7 +29,7 @@ class SampleTiming:
     synchronized yet, ``synced`` False); ``uplink`` half TIMESYNC's round trip
     (0 unsynchronized), ``rtt`` the round trip (NaN). ``load_age``: the load tracker's
     newest sample, from its receipt (the tracker answers no TIMESYNC; NaN without one).
-    ``ref_age``: the vehicles' mean position age; ``x_l_ref``, ``v_l_ref``: the load
+    ``ref_age``: the freshest vehicle position's age; ``x_l_ref``, ``v_l_ref``: the load
     then, from the tracker's recent samples (None without a tracker), so that one
     state of one instant can be formed with vehicle samples a slow link delivered late.
     """
@@ -130,7 +130,8 @@ def build_measurements(t: float, vehicles: Sequence[VehicleLink], load: LoadTrac
         if load.position is not None:
             x_l, v_l = load.position.x.copy(), load.position.v.copy()
     finite = pos_age[np.isfinite(pos_age)]
-    ref_age = max(float(finite.mean()), 0.0) if finite.size else 0.0
+    # the freshest: a vehicle gone silent must not age the whole state with it
+    ref_age = max(float(finite.min()), 0.0) if finite.size else 0.0
     at_ref = load.position_at(t - ref_age) if load is not None else None
     timing = SampleTiming(att_age, pos_age, uplink, rtt, synced, load_age, ref_age,
                           *(at_ref if at_ref is not None else (None, None)))

@@ -191,6 +191,8 @@ class ControlCycle:
             x_quad=m.x_Q, x_quad_ref=x_quad_ref,
             tilt_deg=tilt_deg(R),
             lyapunov=(lyap.load, lyap.cable, lyap.inner, lyap.total),
+            sample_age=None if m.timing is None else m.timing.position_age,
+            uplink=None if m.timing is None else m.timing.uplink,
         )
         if self.recorder is not None:
             self.recorder.write(record)

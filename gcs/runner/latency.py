@@ -72,6 +72,9 @@ class LinkDelay:
 # a command history this long covers any delay the link keeps flying under (its
 # telemetry timeout is 0.5 s); older commands can no longer be acting
 HISTORY_S = 1.0
+# samples of one vehicle this far apart from the freshest are stale, not just late
+# (PX4 streams its attitude at 50 Hz and position at 30 Hz: 33 ms apart at most)
+ALIGN_MAX_S = 0.05
 
 
 class LatencyCompensator:
@@ -205,19 +208,22 @@ class LatencyCompensator:
 
 def align_to_reference(m: Measurements, R: np.ndarray
                        ) -> tuple[ControllerState, LinkDelay | None]:
-    """The measured state at one instant, the vehicles' mean sample time (``ref_age``
+    """The measured state at one instant, the freshest vehicle sample's (``ref_age``
     ago): the load there from the tracker's recent samples, each vehicle's position and
     attitude moved to it by its own velocity and body rates over the few milliseconds
-    its samples differ; the cables' directions are then taken from positions of one
-    moment, and the prediction starts from it. Without a link's timing (``sim``), the
-    state as measured and no delay.
+    its samples differ (at most ``ALIGN_MAX_S``: an older sample is a stale one, held
+    as it is until the link monitor calls it lost); the cables' directions are then
+    taken from positions of one moment, and the prediction starts from it. Without a
+    link's timing (``sim``), the state as measured and no delay.
     """
     tm = m.timing
     if tm is None:
         return ControllerState.measured(m.t, R, m.omega, m.x_Q, m.v_Q, m.x_l, m.v_l), None
     ref = tm.ref_age
-    dt_pos = np.where(np.isfinite(tm.position_age), tm.position_age - ref, 0.0)
-    dt_att = np.where(np.isfinite(tm.attitude_age), tm.attitude_age - ref, 0.0)
+    dt_pos = np.clip(np.where(np.isfinite(tm.position_age), tm.position_age - ref, 0.0),
+                     -ALIGN_MAX_S, ALIGN_MAX_S)
+    dt_att = np.clip(np.where(np.isfinite(tm.attitude_age), tm.attitude_age - ref, 0.0),
+                     -ALIGN_MAX_S, ALIGN_MAX_S)
     x_Q = m.x_Q + m.v_Q * dt_pos[:, None]
     R = rotate_all(R, m.omega * dt_att[:, None], 1.0)
     x_l, v_l = m.x_l, m.v_l

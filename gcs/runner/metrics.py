@@ -5,6 +5,9 @@ max_load_error_m, final_load_error_m (mean over the last ``final_window_s``),
 convergence_time_s (first time after which the error stays below
 ``convergence_threshold_m``; null if it never does), min_tension_n, max_thrust_n,
 max_tilt_deg, lyapunov_final, sim_seconds, wall_seconds, controller, mission.
+Over a link (``fly``) also link_timing: per vehicle the mean and maximum age of
+its position samples and the mean uplink delay, s (``gcs.link.timesync``); null in
+``sim``.
 """
 
 from __future__ import annotations
@@ -73,7 +76,28 @@ def compute_metrics(recorder: Recorder, *, controller: str, mission: str, sim_se
     out["max_thrust_n"] = float(np.max(data[:, [col(f"thrust_{i}") for i in range(n)]]))
     out["max_tilt_deg"] = float(np.max(data[:, [col(f"tilt_{i}_deg") for i in range(n)]]))
     out["lyapunov_final"] = float(data[-1, col("V_total")])
+    out["link_timing"] = link_timing(data, col, n)
     return out
+
+
+def link_timing(data: np.ndarray, col: Any, n: int) -> dict[str, list[float | None]] | None:
+    """Per vehicle: mean and max position-sample age, mean uplink delay (s); None
+    where no cycle measured them (``sim``)."""
+    ages = data[:, [col(f"age_{i}") for i in range(n)]]
+    ups = data[:, [col(f"uplink_{i}") for i in range(n)]]
+    if not np.any(np.isfinite(ages)):
+        return None
+
+    def per_vehicle(a: np.ndarray, f: Any) -> list[float | None]:
+        out: list[float | None] = []
+        for j in range(n):
+            x = a[:, j][np.isfinite(a[:, j])]
+            out.append(float(f(x)) if x.size else None)
+        return out
+
+    return {"sample_age_mean_s": per_vehicle(ages, np.mean),
+            "sample_age_max_s": per_vehicle(ages, np.max),
+            "uplink_mean_s": per_vehicle(ups, np.mean)}
 
 
 def write_metrics(path: Path, metrics: dict[str, Any]) -> None:

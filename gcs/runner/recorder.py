@@ -31,6 +31,9 @@ def columns(n: int) -> list[str]:
     for i in range(n):
         cols += [f"tilt_{i}_deg"]
     cols += ["V_load", "V_cable", "V_inner", "V_total"]
+    for i in range(n):
+        # age of vehicle i's position sample, and its uplink delay, s (nan without a link)
+        cols += [f"age_{i}", f"uplink_{i}"]
     return cols
 
 
@@ -49,6 +52,8 @@ class CycleRecord:
     x_quad_ref: np.ndarray  # (n, 3) their references
     tilt_deg: np.ndarray  # (n,)
     lyapunov: tuple[float, float, float, float]  # load, cable, inner, total
+    sample_age: np.ndarray | None = None  # (n,) s, each vehicle's position sample
+    uplink: np.ndarray | None = None  # (n,) s, each vehicle's estimated uplink delay
 
     def row(self) -> list[float]:
         """Values in ``columns(n)`` order (plain list building: this runs every cycle and
@@ -65,6 +70,11 @@ class CycleRecord:
             out += ref
         out += self.tilt_deg.tolist()
         out += map(float, self.lyapunov)
+        n = len(self.tilt_deg)
+        ages = [math.nan] * n if self.sample_age is None else self.sample_age.tolist()
+        ups = [math.nan] * n if self.uplink is None else self.uplink.tolist()
+        for age, up in zip(ages, ups, strict=True):
+            out += (age, up)
         return out
 
 
