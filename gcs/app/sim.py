@@ -49,7 +49,7 @@ def measure(plant: object) -> Measurements:
     return fast_frozen(Measurements, t=plant.time, x_Q=x_quads, v_Q=v_quads, quat=quat,
                        omega=omega, x_l=x_l, v_l=v_l,
                        tensions=plant.tensions if plant.physics.has_load else None,
-                       ages=_NO_AGES, stale=())
+                       ages=_NO_AGES, stale=(), timing=None)
 
 
 def apply(plant: object, sp: Setpoints, ideal_thrust: bool) -> None:

@@ -37,6 +37,12 @@ class Controller:
     def kind(self) -> str:
         return self.config.kind
 
+    @property
+    def load_mass(self) -> float | None:
+        """The load mass the law works with now: the mission's, or its online estimate
+        (``gcs.control.load_mass``); None without a load."""
+        return getattr(self._law, "m_l", None)
+
     def reset(self) -> None:
         self._law.reset()
         self._last = None
@@ -49,7 +55,7 @@ class Controller:
             return state
         cfg = self.config
         ideal = cfg.kind == "cooperative-ideal-thrust"
-        return predict(state, dt, load_mass=None if cfg.load is None else cfg.load.mass,
+        return predict(state, dt, load_mass=self.load_mass,
                        quad_masses=self._mQ, cable_lengths=self._l, gravity=cfg.gravity,
                        thrust_n=last.thrust_n, body_rates=last.body_rates,
                        thrust_vectors=last.thrust_vectors if ideal else None)

@@ -9,6 +9,7 @@ from gcs.flatness.frame import tension_ratios
 from .cooperative_law import DIAG_WIDTH, law_outputs, outer_loop
 from .filters import DirtyDerivative, tangent
 from .inner_loop import backstepping_rates, rate_law, thrust_direction
+from .load_mass import LoadMassEstimator
 from .output import ControlOutput, LyapunovValues, Reference, fast_frozen
 from .params import ControllerConfig, CooperativeGains
 from .state import ControllerState
@@ -16,6 +17,40 @@ from .state import ControllerState
 
 class SingularReferenceError(ValueError):
     """The commanded total tension left the flat map's domain (Assumption 1)."""
+
+
+# a longer gap between two evaluations (a stall, a phase without control) is not
+# integrated over: the error then was not what the integral should learn from
+MAX_INTEGRATION_STEP_S = 0.1
+
+
+class LoadIntegral:
+    """The integral term k_i I of the load loop, I = int (x_ld - x_l) dt, with two
+    anti-windup rules: it integrates only while the error is within ``zone_m`` (a large
+    transient, like the paper's 4 m start, is the PD's business), and |k_i I| stays
+    within ``limit_mps2``. It removes the steady error a constant force leaves (a load
+    heavier or lighter than believed, steady wind), where the PD alone leaves
+    F / (m_l k_x)."""
+
+    def __init__(self, k_i: float, limit_mps2: float, zone_m: float) -> None:
+        self.k_i, self.limit, self.zone = float(k_i), float(limit_mps2), float(zone_m)
+        self.term = np.zeros(3)  # k_i I, m/s^2
+        self._t: float | None = None
+
+    def reset(self) -> None:
+        self.term = np.zeros(3)
+        self._t = None
+
+    def update(self, t: float, x_ld: np.ndarray, x_l: np.ndarray) -> None:
+        if self.k_i <= 0.0:
+            return
+        dt = 0.0 if self._t is None else min(max(t - self._t, 0.0), MAX_INTEGRATION_STEP_S)
+        self._t = t
+        e = x_ld - x_l
+        if dt > 0.0 and float(e @ e) < self.zone * self.zone:
+            term = self.term + self.k_i * dt * e
+            norm = float(np.sqrt(term @ term))
+            self.term = term if norm <= self.limit else term * (self.limit / norm)
 
 
 class CooperativeLaw:
@@ -46,7 +81,12 @@ class CooperativeLaw:
         self.need_fdot = self.analytic and self.analytic_r and not self.ideal
         self.backstepping = config.inner_loop_law == "backstepping" and not self.ideal
         self._scal = np.array([self.m_l, config.gravity, gains.k_x, gains.k_v, gains.k_q,
-                               gains.k_w], dtype=float)
+                               gains.k_w, gains.k_i], dtype=float)
+        self._integral = LoadIntegral(gains.k_i, gains.integral_limit_mps2,
+                                      gains.integral_zone_m)
+        self._mass = LoadMassEstimator(self.m_l, self.mQ,
+                                       np.array([v.max_thrust_n for v in config.vehicles]),
+                                       gains.load_mass_time_constant_s, config.gravity)
         self._cons = np.ascontiguousarray(np.vstack([self.mQ, self.l, self.cb, self.sb,
                                                      self.ca, self.sa, self.c]))
         self._eps_fz = 1e-9 * self.m_l * config.gravity
@@ -68,13 +108,16 @@ class CooperativeLaw:
     def reset(self) -> None:
         for flt in self._filters:
             flt.reset()
+        self._integral.reset()
+        self._mass.reset()
+        self.m_l = self._scal[0] = self._mass.mass
 
     def _outer(self, X: np.ndarray, st: ControllerState, analytic: bool,
                need_fdot: bool) -> None:
         try:
             outer_loop(X, st.x_l, st.v_l, st.q, st.dq, self._scal, self._cons, analytic,
                        need_fdot, self._qd_ext, self._f, self._qd, self._Td, self._ew,
-                       self._diag)
+                       self._diag, self._integral.term)
         except ZeroDivisionError:
             raise SingularReferenceError(
                 f"t = {st.t:.3f} s: commanded total tension is zero or horizontal "
@@ -85,6 +128,10 @@ class CooperativeLaw:
             raise ValueError("state.x_l: the cooperative controller needs the load state")
         t = st.t
         X = self.traj.jet(t)
+        self._integral.update(t, X[0], st.x_l)
+        if self._mass.tau > 0.0:
+            self.m_l = self._scal[0] = self._mass.update(t, st.R, self._thrust, st.v_Q,
+                                                         st.v_l)
         if not self.analytic:  # the paper's option: filtered q_id', q_id''
             self._outer(X, st, False, False)
             qd0 = self._qd[:, 0].copy()

@@ -2,8 +2,9 @@
 
 Everything of one control step runs in one compiled function, order by order:
 
-- load PD (section 3.3): F = T_t q_t = m_l (g e3 - x_ld'' - k_x x~ - k_v v~),
-  x~ = x_ld - x_l, v~ = v_ld - v_l;
+- load PD (section 3.3): F = T_t q_t = m_l (g e3 - x_ld'' - k_x x~ - k_v v~ - k_i I),
+  x~ = x_ld - x_l, v~ = v_ld - v_l, I = int x~ dt (integral action, not the paper's: 0
+  unless a mission sets k_i; its derivatives along the loop are x~, v~, a~);
 - flat map (eqs. 4, 5, 22): q_id, T_id from F (``gcs.flatness.frame``);
 - tension command (8): T*_i = q_i . (T_id q_id);
 - cable law on S^2 (replaces 10-12, see docs/controller.md):
@@ -64,11 +65,12 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
                dq_meas: np.ndarray, scal: np.ndarray, cons: np.ndarray,
                analytic: bool, need_fdot: bool, qd_ext: np.ndarray,
                f_out: np.ndarray, qd_out: np.ndarray, Td_out: np.ndarray,
-               ew_out: np.ndarray, diag: np.ndarray) -> None:
+               ew_out: np.ndarray, diag: np.ndarray, integral: np.ndarray) -> None:
     """One outer-loop step. X: (6, 3) reference jet x_ld^(0..5). q_meas, dq_meas: (n, 3).
+    integral: (3,) k_i I, the load error's integral term (m/s^2).
 
     The constants come packed (fewer arguments: the call overhead grows with each):
-    scal = [m_l, g, k_x, k_v, k_q, k_w], cons (7, n) the rows
+    scal = [m_l, g, k_x, k_v, k_q, k_w, k_i], cons (7, n) the rows
     m_Qi, l_i, cos beta_i, sin beta_i, cos a_i, sin a_i, tension ratios c_i.
 
     analytic: derivatives of q_id along the closed loop; else rows 1, 2 of
@@ -80,6 +82,7 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     """
     n = q_meas.shape[0]
     m_l, g, k_x, k_v, k_q, k_w = scal[0], scal[1], scal[2], scal[3], scal[4], scal[5]
+    k_i = scal[6]
     mQ, l, cb, sb, ca, sa, c = cons[0], cons[1], cons[2], cons[3], cons[4], cons[5], cons[6]
     K = 4
     xl = np.zeros((5, 3))
@@ -112,8 +115,10 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     kmax = 3 if (analytic and need_fdot) else (2 if analytic else 0)
     for k in range(kmax + 1):
         for m in range(3):
+            # k_i I^(k): I' = x~, so the higher orders are the error's own derivatives
+            ki = integral[m] if k == 0 else k_i * (X[k - 1, m] - xl[k - 1, m])
             F[k, m] = m_l * (-X[k + 2, m] - k_x * (X[k, m] - xl[k, m])
-                             - k_v * (X[k + 1, m] - xl[k + 1, m]))
+                             - k_v * (X[k + 1, m] - xl[k + 1, m]) - ki)
         F[k, 2] += m_l * g if k == 0 else 0.0
         cable_targets_k(F, nF, xp, u, nu, yp, zp, k, cb, sb, ca, sa, c, qd_out, Td_out, td)
         if not analytic:

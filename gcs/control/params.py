@@ -119,6 +119,11 @@ class CooperativeGains:
     inner_weight: weight c of the inner-loop term c * sum(1 - r_i . r*_i) in the
     Lyapunov function (20); only used by the ``backstepping`` rate law (1/(N s)^...:
     it scales the cross term, see docs/controller.md).
+    k_i: 1/s^3, integral action on the load's position error (not the paper's; 0 off):
+    the error's characteristic polynomial is s^3 + k_v s^2 + k_x s + k_i, stable for
+    k_i < k_x k_v (Routh). integral_limit_mps2: bound of |k_i I|; integral_zone_m: the
+    error within which it integrates. load_mass_time_constant_s: the filters of the online
+    load-mass estimate (``gcs.control.load_mass``; 0 off: the mission's mass).
     """
 
     k_x: float
@@ -128,10 +133,22 @@ class CooperativeGains:
     k_Q: float  # noqa: N815 (paper symbol)
     k_yaw: float
     inner_weight: float = 10.0
+    k_i: float = 0.0
+    integral_limit_mps2: float = 2.0
+    integral_zone_m: float = 0.5
+    load_mass_time_constant_s: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("k_x", "k_v", "k_q", "k_w", "k_Q", "k_yaw", "inner_weight"):
+        for name in ("k_x", "k_v", "k_q", "k_w", "k_Q", "k_yaw", "inner_weight",
+                     "integral_limit_mps2", "integral_zone_m"):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        object.__setattr__(self, "k_i", _nonnegative("k_i", self.k_i))
+        object.__setattr__(self, "load_mass_time_constant_s",
+                           _nonnegative("load_mass_time_constant_s",
+                                        self.load_mass_time_constant_s))
+        if self.k_i >= self.k_x * self.k_v:
+            raise ValueError(f"k_i: must be below k_x k_v = {self.k_x * self.k_v:g} "
+                             f"(Routh: the load loop is unstable), got {self.k_i:g}")
 
 
 @dataclass(frozen=True)

@@ -57,7 +57,12 @@ class GainsSpec(Section):
 
     The free-flying kinds use ``k_x``, ``k_v`` on each vehicle's position, ``k_Q`` and
     ``k_yaw``; the others are ignored there. ``disturbance_observer_hz`` (free-flying
-    kinds): bandwidth of the horizontal force observer (0: off).
+    kinds): bandwidth of the horizontal force observer (0: off). ``k_i`` (cooperative
+    kinds, 1/s^3, 0: off): integral action on the load's position error, below
+    k_x k_v; ``integral_limit_mps2`` bounds it, ``integral_zone_m`` is the error within
+    which it integrates (gcs.control.cooperative.LoadIntegral).
+    ``load_mass_time_constant_s`` (cooperative kinds, s, 0: off): an online estimate
+    of the load's mass from the system's momentum (gcs.control.load_mass).
     """
 
     k_x: PositiveReal = 4.0
@@ -70,6 +75,10 @@ class GainsSpec(Section):
     # (docs/controller.md); only reported in V_inner with the cascade law.
     inner_weight: PositiveReal = 10.0
     disturbance_observer_hz: NonNegativeReal = 0.0
+    k_i: NonNegativeReal = 0.0
+    integral_limit_mps2: PositiveReal = 2.0
+    integral_zone_m: PositiveReal = 0.5
+    load_mass_time_constant_s: NonNegativeReal = 0.0
 
 
 class ControllerSpec(Section):

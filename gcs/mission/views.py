@@ -97,7 +97,10 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
             disturbance_observer_hz=g.disturbance_observer_hz)
     else:
         gains = CooperativeGains(k_x=g.k_x, k_v=g.k_v, k_q=g.k_q, k_w=g.k_w, k_Q=g.k_Q,
-                                 k_yaw=g.k_yaw, inner_weight=g.inner_weight)
+                                 k_yaw=g.k_yaw, inner_weight=g.inner_weight, k_i=g.k_i,
+                                 integral_limit_mps2=g.integral_limit_mps2,
+                                 integral_zone_m=g.integral_zone_m,
+                                 load_mass_time_constant_s=g.load_mass_time_constant_s)
     load = None
     if spec.load is not None:
         load = LoadModel(mass=c.load_mass_estimate or spec.load.mass)

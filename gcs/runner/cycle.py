@@ -159,6 +159,7 @@ class ControlCycle:
     def step(self, m: Measurements) -> CycleResult:
         R = rotations(m.quat)
         if self.compensator is not None:
+            self.compensator.set_load_mass(getattr(self.controller, "load_mass", None))
             state, delay = align_to_reference(m, R)
             state = self.compensator.predict(state, delay)
         else:

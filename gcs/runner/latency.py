@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numba import njit
@@ -107,6 +107,12 @@ class LatencyCompensator:
         self._history: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
         self._rotor_t: float | None = None  # the rotor thrust estimate is at this time
         self._rotor: np.ndarray | None = None
+
+    def set_load_mass(self, mass: float | None) -> None:
+        """The controller's current belief of the load mass (it may estimate it)."""
+        if mass is not None and self.model.load_mass is not None \
+                and mass != self.model.load_mass:
+            self.model = replace(self.model, load_mass=float(mass))
 
     def predict(self, state: ControllerState, delay: LinkDelay | None = None
                 ) -> ControllerState:
