@@ -114,6 +114,17 @@ def decode_odometry(msg: MAVLinkMessage, t: float) -> OdometryDecoded:
     return OdometryDecoded(pos, att, est, problem)
 
 
+# a sample stamped this much before the newest kept one means the sender's clock
+# restarted (a reboot), not a late datagram
+CLOCK_RESET_S = 1.0
+
+
+def _newer(s: AttitudeSample | PositionSample, kept: AttitudeSample | PositionSample) -> bool:
+    """Newer by the sender's own stamp: a link with jitter reorders datagrams, and the
+    one received last can be the older sample."""
+    return s.t_source >= kept.t_source or s.t_source < kept.t_source - CLOCK_RESET_S
+
+
 class VehicleTelemetry:
     """Latest decoded state of one vehicle, plus counters per message type."""
 
@@ -125,11 +136,11 @@ class VehicleTelemetry:
         self.rejected: dict[str, str] = {}
 
     def _keep_att(self, s: AttitudeSample | None) -> None:
-        if s is not None and (self.attitude is None or s.t >= self.attitude.t):
+        if s is not None and (self.attitude is None or _newer(s, self.attitude)):
             self.attitude = s
 
     def _keep_pos(self, s: PositionSample | None) -> None:
-        if s is not None and (self.position is None or s.t >= self.position.t):
+        if s is not None and (self.position is None or _newer(s, self.position)):
             self.position = s
 
     def update(self, msg: MAVLinkMessage, t: float) -> bool:
