@@ -13,7 +13,7 @@ from gcs.link import LinkConfig, LoadTrackerEndpoint, VehicleEndpoint, parse_url
 from gcs.link.px4_modes import custom_mode, mode_name, set_mode_params
 from gcs.link.setpoints import make_rates_thrust
 from gcs.link.statustext import StatusTextAssembler
-from gcs.link.telemetry import decode_odometry, quat_rotate
+from gcs.link.telemetry import VehicleTelemetry, decode_odometry, quat_rotate
 
 
 @pytest.mark.parametrize(("url", "kind", "host", "port"), [
@@ -167,3 +167,25 @@ def test_odometry_body_velocity_is_rotated_to_ned() -> None:
     assert d.position is None and "attitude" in d.problem
     v = np.array([0.3, -0.4, 0.5])
     assert np.allclose(quat_rotate(np.array([1.0, 0, 0, 0]), v), v)
+
+
+def test_telemetry_keeps_the_newest_sample_by_its_own_stamp() -> None:
+    """Jitter reorders datagrams: the attitude stamped 200 ms, received first, stays
+    when the one stamped 180 ms arrives after it; a stamp far behind (the autopilot
+    rebooted) is taken."""
+    def att(ms: int, roll_rate: float):
+        return mavlink.MAVLink_attitude_quaternion_message(ms, 1.0, 0.0, 0.0, 0.0,
+                                                           roll_rate, 0.0, 0.0, [0.0] * 4)
+
+    tel = VehicleTelemetry()
+    tel.update(att(200, 0.2), t=1.00)
+    tel.update(att(180, 0.18), t=1.01)  # older, arrived later
+    assert tel.attitude.t_source == 0.2 and tel.attitude.omega[0] == 0.2
+    tel.update(att(220, 0.22), t=1.02)
+    assert tel.attitude.t_source == pytest.approx(0.22)
+    tel.update(att(5, 0.0), t=1.03)  # 215 ms behind is not a reboot ...
+    assert tel.attitude.t_source == pytest.approx(0.22)
+    tel2 = VehicleTelemetry()
+    tel2.update(att(90_000, 1.0), t=100.0)
+    tel2.update(att(40, 0.0), t=101.0)  # ... 90 s behind is
+    assert tel2.attitude.t_source == pytest.approx(0.04)
