@@ -31,6 +31,8 @@ from .physics.kernel import (
     evaluate,
     rk4_step,
 )
+from .physics.params import S_WIND
+from .physics.wind import Gusts
 
 MODE_OFF, MODE_RATES, MODE_DIRECT = 0, 1, 2
 
@@ -186,6 +188,7 @@ class Plant:
         self._integrate = np.ones(n, dtype=np.bool_)
         self._direct = np.zeros((n, 4))
         self._lengths = physics.cable_lengths  # the property builds a new array per call
+        self._gusts = Gusts(physics.gusts) if physics.gusts.active else None
 
     # --- inputs -------------------------------------------------------------------
     @property
@@ -263,6 +266,9 @@ class Plant:
     def advance(self, steps: int = 1) -> None:
         """Advance ``steps`` physics steps; raises SlackCableError / NonFiniteStateError."""
         sim = self.sim
+        if self._gusts is not None:  # held over this advance (a control step, typically)
+            sim._scal[S_WIND] = self.physics.wind_velocity + self._gusts.advance(
+                steps * self.physics.dt)
         before = sim._s.copy()
         taken, slack = _advance(sim._s, sim._scal, sim._qp, self.physics.dt,
                                 self.physics.has_load, sim._tensions, self._modes, self._rows,

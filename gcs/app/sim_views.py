@@ -17,6 +17,7 @@ from gcs.mission.views import hover_cable_directions, trajectory
 from sim_bridge.autopilot.rate_loop import RateLoopParams
 from sim_bridge.faults import LinkFaults, faults_per_direction
 from sim_bridge.physics import FreeState, PhysicsParams, QuadrotorParams, SystemState, hover_state
+from sim_bridge.physics.wind import GustParams
 
 
 def physics_params(spec: MissionSpec) -> PhysicsParams:
@@ -41,6 +42,8 @@ def physics_params(spec: MissionSpec) -> PhysicsParams:
         load_drag_coeff=0.0 if spec.load is None else spec.load.drag_coeff,
         gravity=sim.gravity,
         wind_velocity=np.array(sim.wind_velocity),
+        gusts=GustParams(std_mps=sim.gusts.std_mps, time_constant_s=sim.gusts.time_constant_s,
+                         vertical_ratio=sim.gusts.vertical_ratio, seed=sim.seed),
         dt=1.0 / sim.physics_rate_hz,
         seed=sim.seed,
     )

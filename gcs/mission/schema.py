@@ -171,12 +171,24 @@ class SafetySpec(Section):
     geofence: GeofenceSpec | None = None
 
 
+class GustsSpec(Section):
+    """Turbulence on top of ``wind_velocity`` (sim_bridge.physics.wind): per axis a
+    first-order Gauss-Markov process, standard deviation ``std_mps``, correlation time
+    ``time_constant_s``, the vertical scaled by ``vertical_ratio``; seeded by
+    ``simulation.seed``."""
+
+    std_mps: NonNegativeReal = 0.0
+    time_constant_s: PositiveReal = 2.0
+    vertical_ratio: NonNegativeReal = 0.5
+
+
 class SimulationSpec(Section):
     physics_rate_hz: RateHz = 1000.0
     control_rate_hz: RateHz = 100.0
     seed: Seed = 0
     gravity: PositiveReal = STANDARD_GRAVITY
     wind_velocity: Vec3 = (0.0, 0.0, 0.0)  # NED, m/s
+    gusts: GustsSpec = Field(default_factory=GustsSpec)
 
     @model_validator(mode="after")
     def _integer_ratio(self) -> SimulationSpec:

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .wind import GustParams
+
 STANDARD_GRAVITY = 9.80665  # m/s^2, +z in NED
 
 # Column layout of the packed per-quadrotor parameter row used by the compiled kernel.
@@ -130,6 +132,7 @@ class PhysicsParams:
     load_drag_coeff: float = 0.0
     gravity: float = STANDARD_GRAVITY
     wind_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))  # NED, m/s
+    gusts: GustParams = field(default_factory=GustParams)  # on top of wind_velocity
     dt: float = 1e-3  # integration step, s
     seed: int = 0  # seeds the sensor-noise source
 
@@ -154,6 +157,8 @@ class PhysicsParams:
             raise ValueError(f"wind_velocity: expected 3 components, got shape {wind.shape}")
         _require_finite("wind_velocity", wind)
         object.__setattr__(self, "wind_velocity", wind)
+        if not isinstance(self.gusts, GustParams):
+            raise ValueError(f"gusts: expected GustParams, got {type(self.gusts).__name__}")
 
     @property
     def n(self) -> int:
