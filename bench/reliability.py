@@ -31,6 +31,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests" / "reliability"))  # the flight harness of the tests
+sys.path.insert(0, str(ROOT / "tests"))  # its support package (free ports)
 
 from flight_support import PAPER_CIRCLE, fly_faulted  # noqa: E402
 
@@ -54,15 +55,17 @@ def _floats(text: str) -> list[float]:
     return [float(x) for x in text.split(",") if x.strip()]
 
 
-def link_faults(n: int, loss: float, delay_s: float) -> list[tuple[LinkFaults, LinkFaults]]:
-    return [(LinkFaults(loss=loss, delay_s=delay_s, seed=SEED + 2 * i),
-             LinkFaults(loss=loss, delay_s=delay_s, seed=SEED + 2 * i + 1)) for i in range(n)]
+def link_faults(n: int, loss: float, delay_s: float, jitter_s: float = 0.0
+                ) -> list[tuple[LinkFaults, LinkFaults]]:
+    return [tuple(LinkFaults(loss=loss, delay_s=delay_s, jitter_s=jitter_s, seed=SEED + 2 * i + d)
+                  for d in (0, 1)) for i in range(n)]
 
 
 def run_cell(out: Path, loss_pct: float, delay_ms: float, duration_s: float,
-             tracker: bool, no_slack_length: bool = False) -> dict:
+             tracker: bool, no_slack_length: bool = False, jitter_ms: float = 0.0) -> dict:
     cell = out / f"loss{loss_pct:g}-delay{delay_ms:g}"
-    faults = link_faults(3 if tracker else 2, loss_pct / 100.0, delay_ms / 1000.0)
+    faults = link_faults(3 if tracker else 2, loss_pct / 100.0, delay_ms / 1000.0,
+                         jitter_ms / 1000.0)
     launcher = (sys.executable, "-c", NO_SLACK_LENGTH) if no_slack_length else None
     flight = fly_faulted(cell, mission=PAPER_CIRCLE, duration_s=duration_s,
                          link_faults=faults[:2], tracker_faults=faults[2] if tracker else None,
@@ -77,6 +80,7 @@ def run_cell(out: Path, loss_pct: float, delay_ms: float, duration_s: float,
         "loss_pct": loss_pct, "delay_ms": delay_ms, "exit_code": flight.exit_code,
         "hung": flight.hung, "completed": bool(m.get("completed")),
         "abort_reason": m.get("abort_reason"), "phase": m.get("phase"),
+        "jitter_ms": jitter_ms,
         "final_load_error_m": m.get("final_load_error_m"),
         "mean_load_error_m": m.get("mean_load_error_m"),
         "sim_seconds": m.get("sim_seconds"), "setpoints_sent": sent,
@@ -114,7 +118,8 @@ def table(rows: list[dict]) -> str:
         lost = f"{100.0 * (sent - got) / sent:.1f} %" if sent else "-"
         after = (f"{r['setpoints_after_abort']} in {r['stream_after_abort_s']:.2f} s"
                  if not r["completed"] else "-")
-        lines.append(f"| {r['loss_pct']:g} % | {r['delay_ms']:g} ms | {outcome(r)} | "
+        jitter = f" +- {r['jitter_ms']:g}" if r.get("jitter_ms") else ""
+        lines.append(f"| {r['loss_pct']:g} % | {r['delay_ms']:g}{jitter} ms | {outcome(r)} | "
                      f"{_fmt(r['sim_seconds'], '.1f')} | {_fmt(r['final_load_error_m'])} | "
                      f"{sent} / {got} ({lost}) | {after} |")
     return "\n".join(lines)
@@ -125,6 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--duration", type=float, default=20.0, help="mission seconds per run")
     p.add_argument("--loss", type=_floats, default=[0, 5, 10, 20, 30], help="percent list")
     p.add_argument("--delay", type=_floats, default=[0, 20, 50], help="one-way ms list")
+    p.add_argument("--jitter", type=float, default=0.0,
+                   help="ms: each delay spread uniformly by +- this much")
     p.add_argument("--out", type=Path, default=ROOT / "runs" / "bench-reliability")
     p.add_argument("--json", type=Path, help="also write the rows as JSON here")
     p.add_argument("--fault-tracker", action="store_true",
@@ -138,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.monotonic()
     for k, (loss, delay) in enumerate(cells, 1):
         r = run_cell(args.out, loss, delay, args.duration, args.fault_tracker,
-                     args.no_slack_length)
+                     args.no_slack_length, args.jitter)
         rows.append(r)
         print(f"[{k}/{len(cells)} {time.monotonic() - t0:5.0f} s] loss {loss:g} %, delay "
               f"{delay:g} ms: {outcome(r)}, final error {_fmt(r['final_load_error_m'])} m, "

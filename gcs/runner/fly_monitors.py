@@ -4,8 +4,10 @@
 sustained thrust saturation, load error and the geofence on the measured state.
 Over the wire the ground station must also watch what it receives:
 
-- a vehicle lost: no HEARTBEAT for ``heartbeat_timeout_s`` (PX4 sends 1 Hz), or its
-  attitude/position telemetry older than ``telemetry_timeout_s``;
+- a vehicle lost: no HEARTBEAT for ``heartbeat_timeout_s`` (PX4 sends 1 Hz; twice
+  that while its telemetry still arrives: on a lossy link three heartbeats in a row
+  go missing far more often than a vehicle), or its attitude/position telemetry
+  older than ``telemetry_timeout_s``;
 - load data lost: the tracker's ODOMETRY older than ``telemetry_timeout_s``;
 - a cable going slack, for ``slack_time_s``: the tension the controller's model
   needs, T_id (eq. 5 with the flat outputs), below ``min_tension_n``, or the
@@ -27,6 +29,9 @@ import numpy as np
 from gcs.link import GroundLink, Measurements
 
 from .events import EventLog
+
+# heartbeats may be missing this many timeouts while the vehicle's telemetry flows
+HEARTBEAT_GRACE = 2.0
 
 
 @dataclass(frozen=True)
@@ -82,16 +87,18 @@ class FlyMonitor:
         cap = math.inf if looking_since is None else max(now - looking_since, 0.0)
         for v in link.vehicles:
             age = min(v.heartbeat_age(now), cap)
-            if age > self.s.heartbeat_timeout_s:
-                lost.append(f"{v.name}: heartbeat lost (last one {_age(age)} ago, limit "
-                            f"{self.s.heartbeat_timeout_s:g} s)")
-                continue
-            for part in ("attitude", "position"):
-                a = min(m.ages.get(f"{v.name}.{part}", math.inf), cap)
-                if a > self.s.telemetry_timeout_s:
-                    lost.append(f"{v.name}: telemetry lost ({part} {_age(a)} old, limit "
-                                f"{self.s.telemetry_timeout_s:g} s)")
-                    break
+            stale = [(part, a) for part in ("attitude", "position")
+                     if (a := min(m.ages.get(f"{v.name}.{part}", math.inf), cap))
+                     > self.s.telemetry_timeout_s]
+            limit = self.s.heartbeat_timeout_s
+            if age > limit and (stale or age > HEARTBEAT_GRACE * limit):
+                alive = "" if stale else ", its telemetry still arriving"
+                lost.append(f"{v.name}: heartbeat lost (last one {_age(age)} ago{alive}, "
+                            f"limit {limit * (1 if stale else HEARTBEAT_GRACE):g} s)")
+            elif stale:
+                part, a = stale[0]
+                lost.append(f"{v.name}: telemetry lost ({part} {_age(a)} old, limit "
+                            f"{self.s.telemetry_timeout_s:g} s)")
         a = m.ages.get("load")
         a = None if a is None else min(a, cap)
         if a is not None and a > self.s.telemetry_timeout_s:

@@ -112,3 +112,36 @@ def test_a_vehicle_on_the_ground_is_anchored_once_its_estimate_is_at_rest() -> N
     assert _standing_still(run, at(0.0), 1.5, 0)  # a second at rest
     assert not _standing_still(run, at(0.5), 1.6, 0)  # moved again: start over
     assert not _standing_still(run, at(0.0), 2.0, 0)
+
+
+def test_missing_heartbeats_end_the_flight_later_while_telemetry_still_flows(tmp_path
+                                                                             ) -> None:
+    """On a 10 % lossy link three 1 Hz heartbeats in a row go missing every few minutes
+    of flight; a vehicle whose 50 Hz telemetry still arrives is not lost until twice
+    the heartbeat timeout. Silent in every way, it is lost at the timeout."""
+    mon = FlyMonitor(FlyMonitorSettings(telemetry_timeout_s=0.5, heartbeat_timeout_s=3.0),
+                     EventLog(tmp_path / "e"))
+
+    def link(hb_age: float):
+        class _V:
+            name = "a"
+
+            @staticmethod
+            def heartbeat_age(_now: float) -> float:
+                return hb_age
+
+        class _L:
+            vehicles = [_V()]
+
+        return _L()
+
+    def meas(age: float) -> Measurements:
+        return Measurements(10.0, np.tile([1.0, 0, 0, 0], (1, 1)), np.zeros((1, 3)),
+                            np.zeros((1, 3)), np.zeros((1, 3)), None, None, None,
+                            {"a.attitude": age, "a.position": age})
+
+    assert mon.check_link(10.0, meas(0.02), link(4.0)) is None
+    late = mon.check_link(10.0, meas(0.02), link(6.5))
+    assert "heartbeat lost (last one 6.50 s ago, its telemetry still arriving" in late
+    silent = mon.check_link(10.0, meas(3.5), link(3.5))
+    assert "heartbeat lost (last one 3.50 s ago, limit 3 s)" in silent
