@@ -5,7 +5,7 @@ Run: .venv/bin/python bench/controller.py [calls]. Prints figures; asserts nothi
 
 from __future__ import annotations
 
-import sys
+import argparse
 import time
 
 import numpy as np
@@ -82,4 +82,6 @@ def main(calls: int = 5000) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 5000)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("calls", type=int, nargs="?", default=5000, help="calls per variant")
+    main(parser.parse_args().calls)
