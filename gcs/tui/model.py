@@ -21,7 +21,8 @@ PHASE_KEYS = ("phase", "state", "to")
 MESSAGE_KEYS = ("message", "event", "reason", "detail", "msg")
 TIME_KEYS = ("t", "time", "mission_time", "elapsed")
 # The time-series columns shown (gcs.runner.recorder names); the rest is not parsed.
-_SHOWN_COLUMN = re.compile(r"^(t|e_l_[xyz]|e_l_norm|T_\d+|thrust_norm_\d+|tilt_\d+_deg|V_total)$")
+_SHOWN_COLUMN = re.compile(
+    r"^(t|e_l_[xyz]|e_l_norm|T_\d+|thrust_norm_\d+|tilt_\d+_deg|V_total|age_\d+|uplink_\d+)$")
 
 
 def shown_column(name: str) -> bool:
@@ -156,8 +157,9 @@ class RunModel:
 
     def vehicle_rows(self, now: float | None) -> list[dict[str, Any]]:
         """One dict per vehicle: name, link age (s, NaN unknown), mode, armed,
-        battery %, thrust %, tilt deg. MAVLink telemetry when there is some, else
-        the commanded thrust and tilt of the time series."""
+        battery %, thrust %, tilt deg, and what the ground station measured of its
+        link (sample age and uplink delay, s; NaN in ``sim``). MAVLink telemetry when
+        there is some, else the commanded thrust and tilt of the time series."""
         seen = self.tracker.ordered()
         rows = []
         count = max(self.n, len(seen))
@@ -179,5 +181,7 @@ class RunModel:
                 "battery": v.battery_pct if v is not None else math.nan,
                 "thrust": thrust,
                 "tilt": tilt,
+                "sample_age": self.value(f"age_{i}"),
+                "uplink": self.value(f"uplink_{i}"),
             })
         return rows

@@ -32,6 +32,15 @@ def fmt(value: float | None, spec: str = ".2f", unit: str = "") -> str:
     return f"{value:{spec}}{unit}"
 
 
+def delay_text(row: dict[str, Any]) -> str:
+    """The ground station's view of a vehicle's link: its samples' age and the uplink
+    delay, ms ("-" where not measured: ``sim``, or before TIMESYNC answered)."""
+    age, up = row.get("sample_age", math.nan), row.get("uplink", math.nan)
+    if not (math.isfinite(age) and math.isfinite(up)):
+        return "-"
+    return f"{1e3 * age:.0f}+{1e3 * up:.0f} ms"
+
+
 def link_text(age: float, stale_after_s: float) -> str:
     if not math.isfinite(age):
         return "-"
@@ -39,7 +48,7 @@ def link_text(age: float, stale_after_s: float) -> str:
 
 
 class VehicleTable(DataTable):
-    COLUMNS = ("vehicle", "link", "mode", "armed", "batt", "thrust", "tilt")
+    COLUMNS = ("vehicle", "link", "mode", "armed", "batt", "thrust", "tilt", "age+up")
 
     def on_mount(self) -> None:
         self.cursor_type = "none"
@@ -55,7 +64,7 @@ class VehicleTable(DataTable):
             cells.append((escape(r["name"]), link_text(r["link"], stale_after_s),
                           escape(r["mode"]), armed,
                           fmt(r["battery"], ".0f", "%"), fmt(r["thrust"], ".0f", "%"),
-                          fmt(r["tilt"], ".1f", "°")))
+                          fmt(r["tilt"], ".1f", "°"), delay_text(r)))
         if [c[0] for c in cells] != [c[0] for c in self._shown]:
             self.clear()
             for c in cells:

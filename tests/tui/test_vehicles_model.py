@@ -10,6 +10,7 @@ from gcs.link.px4_modes import custom_mode
 from gcs.tui.followers import TlogRecord
 from gcs.tui.model import RunModel, event_text
 from gcs.tui.vehicles import VehicleTracker
+from gcs.tui.widgets import delay_text
 
 GCS = 255
 
@@ -67,14 +68,17 @@ def test_tracker_folds_telemetry_and_sent_setpoints() -> None:
 
 
 def test_model_rows_events_and_vehicle_rows() -> None:
+
     m = RunModel(2, 10.0, ["quad1", "quad2"], GCS)
     m.add_row({"t": 2.5, "e_l_norm": 0.3, "T_0": 3.0, "T_1": 3.1, "thrust_norm_0": 0.5,
-               "thrust_norm_1": 0.55, "tilt_0_deg": 10.0})
+               "thrust_norm_1": 0.55, "tilt_0_deg": 10.0, "age_0": 0.052, "uplink_0": 0.05})
     assert m.elapsed == 2.5 and m.remaining == 7.5 and m.tensions() == [3.0, 3.1]
     rows = m.vehicle_rows(None)
     # no MAVLink yet: the commanded thrust and tilt of the time series
     assert rows[0]["thrust"] == 50.0 and rows[0]["tilt"] == 10.0
     assert math.isnan(rows[1]["tilt"])  # column missing: unknown, not an error
+    # what the link measured (fly): shown as sample age + uplink delay
+    assert delay_text(rows[0]) == "52+50 ms" and delay_text(rows[1]) == "-"
     m.add_event({"t": 1.0, "from": "ARMING", "to": "TRACKING"})
     assert m.phase == "TRACKING"
     assert m.take_new_events() == ["   1.00  ARMING -> TRACKING"]
