@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from gcs.flatness.frame import tension_ratios
@@ -81,7 +83,9 @@ class CooperativeLaw:
         self.need_fdot = self.analytic and self.analytic_r and not self.ideal
         self.backstepping = config.inner_loop_law == "backstepping" and not self.ideal
         self._scal = np.array([self.m_l, config.gravity, gains.k_x, gains.k_v, gains.k_q,
-                               gains.k_w, gains.k_i], dtype=float)
+                               gains.k_w, gains.k_i,
+                               -math.inf if gains.min_tension_command_n is None
+                               else gains.min_tension_command_n], dtype=float)
         self._integral = LoadIntegral(gains.k_i, gains.integral_limit_mps2,
                                       gains.integral_zone_m)
         self._mass = LoadMassEstimator(self.m_l, self.mQ,

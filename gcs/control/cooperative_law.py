@@ -6,7 +6,9 @@ Everything of one control step runs in one compiled function, order by order:
   x~ = x_ld - x_l, v~ = v_ld - v_l, I = int x~ dt (integral action, not the paper's: 0
   unless a mission sets k_i; its derivatives along the loop are x~, v~, a~);
 - flat map (eqs. 4, 5, 22): q_id, T_id from F (``gcs.flatness.frame``);
-- tension command (8): T*_i = q_i . (T_id q_id);
+- tension command (8): T*_i = q_i . (T_id q_id), never below T_min (a cable can only
+  pull: where q_i has turned far from q_id, (8) asks for a push; the command is then
+  held at T_min, its derivatives zero);
 - cable law on S^2 (replaces 10-12, see docs/controller.md):
   e_q = q - q_d, e_w = q' - w_d x q, w_d = q_d x q_d',
   tau = Pi_q(-k_q e_q - k_w e_w + w_d' x q + w_d x q'), so V_q' = -k_w |e_w|^2;
@@ -70,7 +72,7 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     integral: (3,) k_i I, the load error's integral term (m/s^2).
 
     The constants come packed (fewer arguments: the call overhead grows with each):
-    scal = [m_l, g, k_x, k_v, k_q, k_w, k_i], cons (7, n) the rows
+    scal = [m_l, g, k_x, k_v, k_q, k_w, k_i, T_min], cons (7, n) the rows
     m_Qi, l_i, cos beta_i, sin beta_i, cos a_i, sin a_i, tension ratios c_i.
 
     analytic: derivatives of q_id along the closed loop; else rows 1, 2 of
@@ -82,7 +84,7 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     """
     n = q_meas.shape[0]
     m_l, g, k_x, k_v, k_q, k_w = scal[0], scal[1], scal[2], scal[3], scal[4], scal[5]
-    k_i = scal[6]
+    k_i, t_min = scal[6], scal[7]
     mQ, l, cb, sb, ca, sa, c = cons[0], cons[1], cons[2], cons[3], cons[4], cons[5], cons[6]
     K = 4
     xl = np.zeros((5, 3))
@@ -96,6 +98,7 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     td = np.zeros((n, K, 3))
     q = np.zeros((n, 4, 3))
     Ts = np.zeros((n, 3))
+    floored = np.zeros(n, dtype=np.bool_)
     p = np.zeros((n, 2))
     wd = np.zeros((n, 3, 3))
     eq = np.zeros((n, 2, 3))
@@ -139,6 +142,11 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
                 xl[k + 2, m] = g if (k == 0 and m == 2) else 0.0
             for i in range(n):
                 Ts[i, k] = dot_k(q[i], td[i], k)
+                if k == 0 and Ts[i, 0] < t_min:
+                    floored[i] = True
+                    Ts[i, 0] = t_min
+                elif floored[i]:
+                    Ts[i, k] = 0.0
                 scale_k(Ts[i], q[i], k, tmp)
                 for m in range(3):
                     xl[k + 2, m] -= tmp[m] / m_l
@@ -153,7 +161,7 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
         for m in range(3):
             xl[2, m] = g if m == 2 else 0.0
         for i in range(n):
-            Ts[i, 0] = dot_k(q[i], td[i], 0)
+            Ts[i, 0] = max(dot_k(q[i], td[i], 0), t_min)
             for m in range(3):
                 xl[2, m] -= Ts[i, 0] * q[i, 0, m] / m_l
     vc = 0.0

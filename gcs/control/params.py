@@ -124,6 +124,8 @@ class CooperativeGains:
     k_i < k_x k_v (Routh). integral_limit_mps2: bound of |k_i I|; integral_zone_m: the
     error within which it integrates. load_mass_time_constant_s: the filters of the online
     load-mass estimate (``gcs.control.load_mass``; 0 off: the mission's mass).
+    min_tension_command_n: N, the floor of the tension command T*_i (8): a cable
+    cannot push (a mission sets its ``safety.min_tension_n``; None: (8) as it is).
     """
 
     k_x: float
@@ -137,6 +139,7 @@ class CooperativeGains:
     integral_limit_mps2: float = 2.0
     integral_zone_m: float = 0.5
     load_mass_time_constant_s: float = 0.0
+    min_tension_command_n: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("k_x", "k_v", "k_q", "k_w", "k_Q", "k_yaw", "inner_weight",
@@ -146,6 +149,10 @@ class CooperativeGains:
         object.__setattr__(self, "load_mass_time_constant_s",
                            _nonnegative("load_mass_time_constant_s",
                                         self.load_mass_time_constant_s))
+        if self.min_tension_command_n is not None:
+            object.__setattr__(self, "min_tension_command_n",
+                               _nonnegative("min_tension_command_n",
+                                            self.min_tension_command_n))
         if self.k_i >= self.k_x * self.k_v:
             raise ValueError(f"k_i: must be below k_x k_v = {self.k_x * self.k_v:g} "
                              f"(Routh: the load loop is unstable), got {self.k_i:g}")

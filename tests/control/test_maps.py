@@ -190,3 +190,34 @@ def test_own_model_matches_the_plant_contract(n):
         np.testing.assert_allclose(a2, a_l, atol=1e-10)
         np.testing.assert_allclose(ddq, (a_l[None, :] - a_Q) / l[:, None], atol=1e-10)
         np.testing.assert_allclose(T2, T, atol=1e-10)
+
+
+def test_the_tension_command_never_asks_a_cable_to_push():
+    """Cable 0 turned 120 deg from its target: (8) would ask for a negative tension;
+    the command is held at the floor (min_tension_command_n) and the plant, driven by
+    the commanded thrust vectors, then sees that tension on it, and (8) on the other."""
+    from gcs.control import CooperativeGains
+
+    gains = CooperativeGains(**{**COOP_GAINS, "min_tension_command_n": 0.5})
+    cfg = config("cooperative-ideal-thrust", n=2, gains=gains)
+    ctl = make_controller(cfg, Circle(2.0, np.pi / 2))
+    mQ = np.array([v.mass for v in cfg.vehicles])
+    l = np.array([v.cable_length for v in cfg.vehicles])
+    t = 0.7
+    ref = ctl.compute(_state(2, t))
+    qd = ref.desired_cable_directions
+    axis = np.cross(qd[0], [0.0, 0.0, 1.0])
+    axis /= np.linalg.norm(axis)
+    ang = np.deg2rad(120.0)  # Rodrigues: q_d0 turned by 120 deg
+    q0 = qd[0] * np.cos(ang) + np.cross(axis, qd[0]) * np.sin(ang)
+    q = np.array([q0, qd[1]])
+    x_l = Circle(2.0, np.pi / 2).jet(t)[0]
+    st = ControllerState.from_cables(t, x_l, np.zeros(3), q, np.zeros((2, 3)),
+                                     random_attitudes(2), np.zeros((2, 3)), l)
+    out = ctl.compute(st)
+    T_star = np.einsum("ij,ij->i", q, out.desired_tensions[:, None]
+                       * out.desired_cable_directions)
+    assert T_star[0] < 0.0 < T_star[1]  # what (8) alone would command
+    _, _, T = translational_accelerations(st.x_l, st.v_l, st.x_Q, st.v_Q,
+                                          -out.thrust_vectors, M_L, mQ, l)
+    np.testing.assert_allclose(T, [0.5, T_star[1]], atol=1e-9)
