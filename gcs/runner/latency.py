@@ -72,6 +72,14 @@ class LinkDelay:
 # a command history this long covers any delay the link keeps flying under (its
 # telemetry timeout is 0.5 s); older commands can no longer be acting
 HISTORY_S = 1.0
+# The delay prediction runs once an uplink this slow is measured (a radio, WiFi, a
+# proxy), not on loopback: against real PX4 SIH on loopback (uplink 0.06 ms, samples
+# 2-35 ms old from the 30-50 Hz streams) predicting through the samples' age alone
+# made the take-off oscillate past 45 deg of tilt within 1.5-5 s in 3 of 3 flights
+# (capped at 10 ms too), where the fixed horizon flew it (mean 0.33 m): PX4's rate
+# loop answers 85 ms late against the 68 ms the profile models, and a longer
+# horizon through a wrong inner-loop model costs phase. docs/controller.md.
+MIN_PREDICTED_UPLINK_S = 0.002
 # samples of one vehicle this far apart from the freshest are stale, not just late
 # (PX4 streams its attitude at 50 Hz and position at 30 Hz: 33 ms apart at most)
 ALIGN_MAX_S = 0.05
@@ -123,7 +131,7 @@ class LatencyCompensator:
             return predict(state, m.horizon_s, load_mass=m.load_mass, quad_masses=self._mQ,
                            cable_lengths=self._l, gravity=m.gravity,
                            thrust_vectors=self._thrust, substeps=1)
-        if delay is not None and (delay.lead_s > 0.0 or np.any(delay.uplink_s > 0.0)):
+        if delay is not None and float(np.max(delay.uplink_s)) >= MIN_PREDICTED_UPLINK_S:
             return self._predict_delayed(state, delay)
         # compiled: as array expressions each of the three operations per line costs ~1 us
         rates = _relax(self._rates, state.omega, self._w_rates)
