@@ -168,6 +168,12 @@ def embedded_urls(spec: MissionSpec, ports: Ports = Ports()) -> tuple[list[str],
     return urls, tracker
 
 
+# A mode change lost with its ACK on a 20 % lossy link (each way): 1.7 % of the time
+# after 3 retries (MAVSDK's count), 0.08 % after 6; each try waits 0.5 s for its ACK
+# (docs/reliability.md: the bench met the first twice in 20 flights).
+FLY_COMMAND_RETRIES = 6
+
+
 def link_config(spec: MissionSpec, fv: FlyViews, vehicle_urls: list[str],
                 tracker_url: str | None, tlog_path: Path | None,
                 sysids: list[int | None] | None = None, lockstep: bool = False) -> LinkConfig:
@@ -191,6 +197,7 @@ def link_config(spec: MissionSpec, fv: FlyViews, vehicle_urls: list[str],
     return LinkConfig(
         vehicles=vehicles, load_tracker=tracker, own_sysid=c.own_sysid, own_compid=c.own_compid,
         telemetry_timeout_s=spec.monitor.telemetry_timeout_s,
+        command_retries=FLY_COMMAND_RETRIES,
         telemetry_rates_hz={},  # asked by the lifecycle's PREFLIGHT (telemetry_rates)
         signing_key=read_signing_key(spec.bridge.signing_key_file), tlog_path=tlog_path,
         shared_clock=lockstep)
