@@ -286,6 +286,11 @@ class MissionSpec(Section):
             if kind != "free-flying-quad":
                 raise ValueError(f"load: required by controller.kind {kind!r} "
                                  "(only 'free-flying-quad' flies without a load)")
+            if n != 1:
+                # check, sim and fly must agree: a formation of load-free vehicles (each
+                # with its own offset from the reference) is not built yet
+                raise ValueError(f"controller.kind: 'free-flying-quad' flies 1 vehicle, got "
+                                 f"{n} (formations without a load are not supported yet)")
             return self
         if kind == "free-flying-quad":
             raise ValueError("controller.kind: 'free-flying-quad' flies without a load; "
