@@ -28,7 +28,12 @@ def test_realtime_fly_against_a_bridge_process(tmp_path) -> None:
                              capture_output=True, text=True, timeout=120)
     finally:
         bridge.send_signal(signal.SIGINT)  # Ctrl-C stops the bridge cleanly
-        b_out, b_err = bridge.communicate(timeout=20)
+        try:
+            b_out, b_err = bridge.communicate(timeout=20)
+        except subprocess.TimeoutExpired:  # never leave it running (a CI run found one)
+            bridge.kill()
+            b_out, b_err = bridge.communicate()
+            b_err += "\n(the bridge did not stop on Ctrl-C within 20 s: killed)"
     assert fly.returncode == 0, fly.stderr + fly.stdout
     assert "completed" in fly.stdout
     assert bridge.returncode == 0, b_err
