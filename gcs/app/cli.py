@@ -12,6 +12,7 @@ its arguments and a function running it (``args -> exit code``). Later ones
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -185,8 +186,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def restore_ctrl_c() -> None:
+    """Ctrl-C (SIGINT) is how every command is stopped or aborted (docs, the TUI). A
+    process started in the background by a non-interactive shell (``cmd &`` in a
+    script, ``nohup``) inherits SIGINT ignored, and Python then installs no handler:
+    such a ``cooplift fly`` could not be aborted by SIGINT at all. Restore it."""
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``cooplift``; returns the exit code."""
+    restore_ctrl_c()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

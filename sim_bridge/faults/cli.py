@@ -104,6 +104,10 @@ def _report(proxy: LinkFaultProxy, out: TextIO, label: str) -> None:
 
 
 def main(argv: Sequence[str] | None = None, out: TextIO = sys.stdout) -> int:
+    # Ctrl-C stops the proxy: started in the background by a script it inherits SIGINT
+    # ignored, and Python then installs no handler (gcs.app.cli.restore_ctrl_c too)
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     parser = build_parser()
     args = parser.parse_args(argv)
     for flag in ("stats_interval", "duration"):
