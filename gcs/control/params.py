@@ -125,7 +125,9 @@ class CooperativeGains:
     error within which it integrates. load_mass_time_constant_s: the filters of the online
     load-mass estimate (``gcs.control.load_mass``; 0 off: the mission's mass).
     min_tension_command_n: N, the floor of the tension command T*_i (8): a cable
-    cannot push (a mission sets its ``safety.min_tension_n``; None: (8) as it is).
+    cannot push (None: (8) as it is). Opt-in: with a dead rotor on one vehicle
+    (tests/reliability/test_vehicle_faults.py) the floor made the *other* vehicle tilt
+    past 60 deg first, so the abort named the healthy one.
     """
 
     k_x: float

@@ -117,12 +117,17 @@ def decode_odometry(msg: MAVLinkMessage, t: float) -> OdometryDecoded:
 # a sample stamped this much before the newest kept one means the sender's clock
 # restarted (a reboot), not a late datagram
 CLOCK_RESET_S = 1.0
+# reordering by jitter spans tens of ms: a sample received this long after the kept
+# one is taken whatever its stamp, so that one frame stamped in the future (a sender's
+# clock jump, a forged frame on an unsigned link) cannot freeze the telemetry
+REORDER_WINDOW_S = 0.1
 
 
 def _newer(s: AttitudeSample | PositionSample, kept: AttitudeSample | PositionSample) -> bool:
     """Newer by the sender's own stamp: a link with jitter reorders datagrams, and the
     one received last can be the older sample."""
-    return s.t_source >= kept.t_source or s.t_source < kept.t_source - CLOCK_RESET_S
+    return (s.t_source >= kept.t_source or s.t_source < kept.t_source - CLOCK_RESET_S
+            or s.t > kept.t + REORDER_WINDOW_S)
 
 
 class VehicleTelemetry:

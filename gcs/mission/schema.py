@@ -79,6 +79,8 @@ class GainsSpec(Section):
     integral_limit_mps2: PositiveReal = 2.0
     integral_zone_m: PositiveReal = 0.5
     load_mass_time_constant_s: NonNegativeReal = 0.0
+    # N, the floor of the tension command (8) (null: (8) as it is, negative possible)
+    min_tension_command_n: NonNegativeReal | None = None
 
 
 class ControllerSpec(Section):

@@ -101,7 +101,7 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
                                  integral_limit_mps2=g.integral_limit_mps2,
                                  integral_zone_m=g.integral_zone_m,
                                  load_mass_time_constant_s=g.load_mass_time_constant_s,
-                                 min_tension_command_n=spec.safety.min_tension_n)
+                                 min_tension_command_n=g.min_tension_command_n)
     load = None
     if spec.load is not None:
         load = LoadModel(mass=c.load_mass_estimate or spec.load.mass)

@@ -131,7 +131,7 @@ class LatencyCompensator:
             return predict(state, m.horizon_s, load_mass=m.load_mass, quad_masses=self._mQ,
                            cable_lengths=self._l, gravity=m.gravity,
                            thrust_vectors=self._thrust, substeps=1)
-        if delay is not None and float(np.max(delay.uplink_s)) >= MIN_PREDICTED_UPLINK_S:
+        if delay is not None:
             return self._predict_delayed(state, delay)
         # compiled: as array expressions each of the three operations per line costs ~1 us
         rates = _relax(self._rates, state.omega, self._w_rates)
@@ -222,18 +222,23 @@ class LatencyCompensator:
 
 def align_to_reference(m: Measurements, R: np.ndarray
                        ) -> tuple[ControllerState, LinkDelay | None]:
-    """The measured state at one instant, the freshest vehicle sample's (``ref_age``
-    ago): the load there from the tracker's recent samples, each vehicle's position and
-    attitude moved to it by its own velocity and body rates over the few milliseconds
-    its samples differ (at most ``ALIGN_MAX_S``: an older sample is a stale one, held
-    as it is until the link monitor calls it lost); the cables' directions are then
-    taken from positions of one moment, and the prediction starts from it. Without a
-    link's timing (``sim``), the state as measured and no delay.
+    """The measured state at one instant, so that the cables' directions come from
+    positions of one moment; each sample is moved by its own velocity and body rates
+    over at most ``ALIGN_MAX_S`` (an older sample is a stale one, held as it is until
+    the link monitor calls it lost).
+
+    Over a slow link (an uplink of ``MIN_PREDICTED_UPLINK_S`` or more) the instant is
+    the freshest vehicle sample's (``ref_age`` ago), the load there from the tracker's
+    recent samples, and the returned delay has the prediction start from it. Otherwise
+    every sample is brought to now (the load is fresh from the tracker; the vehicles'
+    streams are a few ms old) and no delay is returned: the fixed horizon follows.
+    Without a link's timing (``sim``), the state as measured.
     """
     tm = m.timing
     if tm is None:
         return ControllerState.measured(m.t, R, m.omega, m.x_Q, m.v_Q, m.x_l, m.v_l), None
-    ref = tm.ref_age
+    slow = bool(np.max(tm.uplink) >= MIN_PREDICTED_UPLINK_S)
+    ref = tm.ref_age if slow else 0.0
     dt_pos = np.clip(np.where(np.isfinite(tm.position_age), tm.position_age - ref, 0.0),
                      -ALIGN_MAX_S, ALIGN_MAX_S)
     dt_att = np.clip(np.where(np.isfinite(tm.attitude_age), tm.attitude_age - ref, 0.0),
@@ -241,8 +246,12 @@ def align_to_reference(m: Measurements, R: np.ndarray
     x_Q = m.x_Q + m.v_Q * dt_pos[:, None]
     R = rotate_all(R, m.omega * dt_att[:, None], 1.0)
     x_l, v_l = m.x_l, m.v_l
-    if x_l is not None and tm.x_l_ref is not None:
-        x_l, v_l = tm.x_l_ref, tm.v_l_ref
+    if x_l is not None:
+        if slow and tm.x_l_ref is not None:
+            x_l, v_l = tm.x_l_ref, tm.v_l_ref
+        elif not slow and math.isfinite(tm.load_age):
+            x_l = x_l + v_l * min(max(tm.load_age, 0.0), ALIGN_MAX_S)
     state = ControllerState.measured(m.t, R, m.omega, x_Q, m.v_Q, x_l, v_l)
-    lead = min(ref, HISTORY_S / 2)
-    return state, LinkDelay(lead, np.clip(tm.uplink, 0.0, HISTORY_S / 2))
+    if not slow:
+        return state, None
+    return state, LinkDelay(min(ref, HISTORY_S / 2), np.clip(tm.uplink, 0.0, HISTORY_S / 2))

@@ -91,7 +91,8 @@ class Scenario:
 
     def good_frames(self, k: int) -> tuple[bytes, bytes]:
         x = float(k)
-        pos = mav2.MAVLink_local_position_ned_message(k, x, 0.0, -5.0, 0.0, 0.0, 0.0)
+        # stamped after the hostile frames' 10 ms: the link keeps the newest by stamp
+        pos = mav2.MAVLink_local_position_ned_message(1000 + k, x, 0.0, -5.0, 0.0, 0.0, 0.0)
         odo = tracker_messages()[1]
         odo.x = x
         return pos.pack(self.vehicle_mav), odo.pack(self.tracker_mav)

@@ -187,5 +187,11 @@ def test_telemetry_keeps_the_newest_sample_by_its_own_stamp() -> None:
     assert tel.attitude.t_source == pytest.approx(0.22)
     tel2 = VehicleTelemetry()
     tel2.update(att(90_000, 1.0), t=100.0)
-    tel2.update(att(40, 0.0), t=101.0)  # ... 90 s behind is
+    tel2.update(att(40, 0.0), t=100.01)  # ... 90 s behind is
     assert tel2.attitude.t_source == pytest.approx(0.04)
+    # one frame stamped 0.5 s ahead does not freeze the stream beyond 0.1 s
+    tel2.update(att(540, 5.0), t=100.02)
+    tel2.update(att(60, 0.06), t=100.03)
+    assert tel2.attitude.t_source == pytest.approx(0.54)
+    tel2.update(att(200, 0.2), t=100.15)
+    assert tel2.attitude.t_source == pytest.approx(0.2)
