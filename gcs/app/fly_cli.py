@@ -302,6 +302,16 @@ def configure_bridge(p: argparse.ArgumentParser) -> None:
 
 
 def run_bridge(args: argparse.Namespace) -> int:
+    """``cooplift bridge``: Ctrl-C is how a bridge stops (exit 0), also while it is still
+    loading or compiling (a parent that starts and stops one at once, ``fly
+    --bridge-process`` after a failed connect, must not see an error)."""
+    try:
+        return _run_bridge(args)
+    except KeyboardInterrupt:
+        return ExitCode.OK
+
+
+def _run_bridge(args: argparse.Namespace) -> int:
     from sim_bridge.bridge import LOCKSTEP, REALTIME, Bridge
 
     from .fly_setup import bridge_setup, fly_views
