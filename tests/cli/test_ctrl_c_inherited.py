@@ -27,23 +27,26 @@ def _start(args: list[str]) -> subprocess.Popen:
 
 
 def _interrupt(proc: subprocess.Popen, ready: str) -> tuple[int, str, str]:
-    """Wait until ``ready`` appears on stdout, send SIGINT, collect the outcome."""
-    deadline = time.monotonic() + 60
-    seen = ""
-    while ready not in seen and time.monotonic() < deadline:
-        line = proc.stdout.readline()
-        if not line:
-            break
-        seen += line
-    time.sleep(0.3)  # into its loop: the Ctrl-C asked of the running command
-    proc.send_signal(signal.SIGINT)
+    """Wait until ``ready`` appears on stdout, send SIGINT, collect the outcome; the
+    process never outlives the test (a blocked read or a timeout kills it)."""
     try:
-        out, err = proc.communicate(timeout=20)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.communicate()
-        pytest.fail("SIGINT did not stop the process within 20 s")
-    return proc.returncode, seen + out, err
+        seen = ""
+        while ready not in seen:
+            line = proc.stdout.readline()  # the command prints it within seconds
+            if not line:
+                break
+            seen += line
+        time.sleep(0.3)  # into its loop: the Ctrl-C asked of the running command
+        proc.send_signal(signal.SIGINT)
+        try:
+            out, err = proc.communicate(timeout=20)
+        except subprocess.TimeoutExpired:
+            pytest.fail("SIGINT did not stop the process within 20 s")
+        return proc.returncode, seen + out, err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
 
 
 @pytest.mark.timeout(120)
