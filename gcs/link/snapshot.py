@@ -21,6 +21,12 @@ if TYPE_CHECKING:
     from .vehicle import VehicleLink
 
 
+# A link this slow each way (a radio, WiFi, a proxy; not loopback) is predicted through
+# by the ground station (gcs.runner.latency says why not below it); only then is the
+# load at the vehicles' sample instant used.
+SLOW_UPLINK_S = 0.002
+
+
 @dataclass(frozen=True)
 class SampleTiming:
     """How old each vehicle's newest samples are and how long a command takes to reach
@@ -30,7 +36,8 @@ class SampleTiming:
     (0 unsynchronized), ``rtt`` the round trip (NaN). ``load_age``: the load tracker's
     newest sample, from its receipt (the tracker answers no TIMESYNC; NaN without one).
     ``ref_age``: the freshest vehicle position's age; ``x_l_ref``, ``v_l_ref``: the load
-    then, from the tracker's recent samples (None without a tracker), so that one
+    then, from the tracker's recent samples (None without a tracker, or on a link
+    faster than ``SLOW_UPLINK_S``, where it is not used), so that one
     state of one instant can be formed with vehicle samples a slow link delivered late.
     """
 
@@ -132,7 +139,8 @@ def build_measurements(t: float, vehicles: Sequence[VehicleLink], load: LoadTrac
     finite = pos_age[np.isfinite(pos_age)]
     # the freshest: a vehicle gone silent must not age the whole state with it
     ref_age = max(float(finite.min()), 0.0) if finite.size else 0.0
-    at_ref = load.position_at(t - ref_age) if load is not None else None
+    slow = bool(uplink.max() >= SLOW_UPLINK_S)
+    at_ref = load.position_at(t - ref_age) if load is not None and slow else None
     timing = SampleTiming(att_age, pos_age, uplink, rtt, synced, load_age, ref_age,
                           *(at_ref if at_ref is not None else (None, None)))
     return Measurements(t, quat, omega, x_Q, v_Q, x_l, v_l, None, ages,

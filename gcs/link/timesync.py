@@ -45,6 +45,10 @@ class TimeSync:
         self._samples: deque[tuple[float, float, float]] = deque(maxlen=window)
         self.replies = 0
         self.rejected = 0
+        # the estimates, updated with each reply (a control cycle reads them every time)
+        self._rtt = math.nan
+        self._offset = math.nan
+        self._uplink = 0.0
 
     def request(self, now: float) -> MAVLinkMessage:
         ts1 = int(round(now * 1e9))
@@ -71,6 +75,10 @@ class TimeSync:
         else:
             self._samples.append((rtt, t_vehicle - 0.5 * (sent + now), 0.5 * rtt))
         self.replies += 1
+        samples = self._samples
+        self._rtt = statistics.median(s[0] for s in samples)
+        self._offset = min(samples)[1]
+        self._uplink = statistics.median(s[2] for s in samples)
         return True
 
     @property
@@ -80,20 +88,20 @@ class TimeSync:
     @property
     def rtt_s(self) -> float:
         """Median round trip of the recent replies (NaN before the first)."""
-        return statistics.median(s[0] for s in self._samples) if self._samples else math.nan
+        return self._rtt
 
     @property
     def offset_s(self) -> float:
         """Autopilot clock minus ours, s, from the fastest recent reply (NaN before one)."""
-        return min(self._samples)[1] if self._samples else math.nan
+        return self._offset
 
     @property
     def uplink_s(self) -> float:
         """Estimated delay from us to the autopilot (median of the recent replies): half
         the round trip, or measured with a shared clock; 0 before the first reply."""
-        return statistics.median(s[2] for s in self._samples) if self._samples else 0.0
+        return self._uplink
 
     def age(self, t_source: float, now: float) -> float:
         """How old a sample the autopilot stamped ``t_source`` (its clock, s) is at our
         ``now``; NaN before the first reply."""
-        return now - (t_source - self.offset_s) if self._samples else math.nan
+        return now - (t_source - self._offset) if self._samples else math.nan

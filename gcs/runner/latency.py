@@ -22,7 +22,7 @@ from numba import njit
 from gcs.control import ControllerState
 from gcs.control.predict import predict
 from gcs.control.predict_kernel import rotate_all
-from gcs.link.snapshot import Measurements
+from gcs.link.snapshot import SLOW_UPLINK_S, Measurements
 
 
 @dataclass(frozen=True)
@@ -79,7 +79,7 @@ HISTORY_S = 1.0
 # (capped at 10 ms too), where the fixed horizon flew it (mean 0.33 m): PX4's rate
 # loop answers 85 ms late against the 68 ms the profile models, and a longer
 # horizon through a wrong inner-loop model costs phase. docs/controller.md.
-MIN_PREDICTED_UPLINK_S = 0.002
+MIN_PREDICTED_UPLINK_S = SLOW_UPLINK_S
 # samples of one vehicle this far apart from the freshest are stale, not just late
 # (PX4 streams its attitude at 50 Hz and position at 30 Hz: 33 ms apart at most)
 ALIGN_MAX_S = 0.05
