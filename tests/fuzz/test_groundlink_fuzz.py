@@ -29,9 +29,9 @@ from mavlink_fuzz import (
 )
 from pymavlink import mavutil
 from pymavlink.dialects.v10 import common as mav1
+from support.ports import free_udp_port
 
 from gcs.link import GroundLink, LinkConfig, LoadTrackerEndpoint, VehicleEndpoint
-from gcs.link.connection import free_udp_port_bases
 from gcs.link.mav import signing_timestamp
 
 ROUNDS = 150
@@ -42,8 +42,6 @@ KEY = bytes(range(32))
 WRONG_KEY = bytes(range(1, 33))
 
 
-def _free_port() -> int:
-    return free_udp_port_bases(1)[0]
 
 
 def _sender() -> socket.socket:
@@ -61,7 +59,7 @@ class Scenario:
         self.rng = np.random.default_rng(seed)
         self.key = key
         self.replay_from_rogue = replay_from_rogue
-        self.ports = (_free_port(), _free_port())
+        self.ports = (free_udp_port(), free_udp_port())
         self.tlog = tmp_path / "fuzz.tlog"
         config = LinkConfig(
             vehicles=(VehicleEndpoint(f"udpin://127.0.0.1:{self.ports[0]}", sysid=VEHICLE_SYSID),),
