@@ -30,6 +30,9 @@ class Gcs:
         self.tx = []
         self.rx = []
         self.bridge = [("127.0.0.1", p) for p in bridge_ports]
+        # datagrams from any other sender are dropped: a bridge left running elsewhere on
+        # the machine, sending to one of these ports, must not feed this client
+        self.peers = [{peer} for peer in self.bridge]
         for port in listen_ports:
             s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             s.bind(("127.0.0.1", port))
@@ -57,6 +60,10 @@ class Gcs:
         for s in self.socks:
             s.close()
 
+    def accept_from(self, i: int, addr: tuple[str, int]) -> None:
+        """Also take what ``addr`` sends to socket ``i`` (the load tracker's own port)."""
+        self.peers[i].add(addr)
+
     def send(self, i: int, msg, tx=None) -> None:
         self.socks[i].sendto(msg.pack(tx or self.tx[i]), self.bridge[i])
 
@@ -70,9 +77,11 @@ class Gcs:
             i = self.socks.index(s)
             while True:
                 try:
-                    data, _ = s.recvfrom(65535)
+                    data, addr = s.recvfrom(65535)
                 except BlockingIOError:
                     break
+                if addr not in self.peers[i]:
+                    continue
                 if self.keep_raw:
                     self.raw.append((i, data))
                 msgs = (self._decode_only(i, data) if self.only is not None

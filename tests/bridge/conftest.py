@@ -2,21 +2,17 @@
 
 from __future__ import annotations
 
-import itertools
-
 import pytest
 from bridge_gcs_client import Gcs
+from support.ports import free_port_bases
 
 from sim_bridge.bridge import Bridge
 
-# each bridge started in this session gets its own block of ports
-_blocks = itertools.count()
-
 
 def port_block() -> tuple[int, int]:
-    """(bridge port base, GCS port base), 20 ports apart, away from PX4's defaults."""
-    b = next(_blocks)
-    return 24000 + 40 * b, 24020 + 40 * b
+    """(bridge port base, GCS port base): two probed blocks of 20 free ports."""
+    base, remote = free_port_bases(2, 20)
+    return base, remote
 
 
 @pytest.fixture
@@ -30,6 +26,9 @@ def start_bridge():
         bridge = Bridge(*setup.args(), clock_mode=mode).start()
         n = setup.physics.n
         gcs = Gcs([remote + i for i in range(n)], [base + i for i in range(n)], key=gcs_key)
+        mocap = bridge.runtime.config.mocap
+        if mocap is not None and remote <= mocap.remote_port < remote + n:
+            gcs.accept_from(mocap.remote_port - remote, (mocap.host, mocap.port))
         started.append((bridge, gcs))
         return bridge, gcs, setup
 

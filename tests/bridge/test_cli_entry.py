@@ -8,6 +8,8 @@ import subprocess
 import sys
 import time
 
+from support.ports import free_port_bases
+
 from sim_bridge.cli_entry import EXIT_PORT_IN_USE, bridge_command
 from sim_bridge.runtime.presets import ground_vehicles
 
@@ -21,13 +23,14 @@ sys.exit(bridge_command(*s.args(), realtime=True, out=lambda t: print(t, flush=T
 
 
 def test_bridge_command_prints_endpoints_and_stops_on_sigterm():
-    proc = subprocess.Popen([sys.executable, "-c", SCRIPT.format(base=27580, remote=27540)],
+    base, remote = free_port_bases(2, 2)
+    proc = subprocess.Popen([sys.executable, "-c", SCRIPT.format(base=base, remote=remote)],
                             stdout=subprocess.PIPE, text=True)
     try:
         lines = [proc.stdout.readline() for _ in range(3)]
         assert "realtime" in lines[0]
-        assert "udp://127.0.0.1:27580" in lines[1] and "27540" in lines[1]
-        assert "udp://127.0.0.1:27581" in lines[2]
+        assert f"udp://127.0.0.1:{base}" in lines[1] and str(remote) in lines[1]
+        assert f"udp://127.0.0.1:{base + 1}" in lines[2]
         time.sleep(0.3)
         proc.send_signal(signal.SIGTERM)
         rest, _ = proc.communicate(timeout=10)
@@ -37,12 +40,13 @@ def test_bridge_command_prints_endpoints_and_stops_on_sigterm():
 
 
 def test_bridge_command_exits_3_when_a_port_is_taken(capsys):
+    base, remote = free_port_bases(2)
     busy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    busy.bind(("127.0.0.1", 27680))
+    busy.bind(("127.0.0.1", base))
     try:
-        s = ground_vehicles(1, port_base=27680, remote_base=27640)
+        s = ground_vehicles(1, port_base=base, remote_base=remote)
         assert bridge_command(*s.args(), realtime=True) == EXIT_PORT_IN_USE
         err = capsys.readouterr().err
-        assert err.count("\n") == 1 and "27680" in err
+        assert err.count("\n") == 1 and str(base) in err
     finally:
         busy.close()

@@ -7,6 +7,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from bridge_gcs_client import LOCKSTEP_CMD, Gcs, M, acks
+from support.ports import free_port_bases
 
 from sim_bridge.runtime.config import LockstepConfig
 from sim_bridge.runtime.presets import ground_vehicles
@@ -87,9 +88,10 @@ def test_the_bridge_child_process_serves_lockstep_and_stops(tmp_path) -> None:
     from gcs.app.fly import BridgeProcess
 
     mission = ROOT / "mission_configs" / "free-flying-quad.yaml"
-    args = ["--lockstep", "--port-base", "27780", "--gcs-port-base", "27740",
-            "--mocap-port", "27799"]
-    gcs = Gcs([27740], [27780])
+    base, remote, mocap = free_port_bases(3)
+    args = ["--lockstep", "--port-base", str(base), "--gcs-port-base", str(remote),
+            "--mocap-port", str(mocap)]
+    gcs = Gcs([remote], [base])
     bp = BridgeProcess(mission, args, tmp_path / "bridge.log", 180.0)
     try:
         assert gcs.run_steps(5, [1]) == 50  # five 10 ms steps of simulated time

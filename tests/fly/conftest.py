@@ -6,12 +6,11 @@ other test folders' blocks), so the tests can run beside each other.
 
 from __future__ import annotations
 
-import itertools
-import os
 from pathlib import Path
 
 import pytest
 import yaml
+from support.ports import free_port_bases
 
 from gcs.app.fly import FlyOptions, FlyOutcome, fly
 from gcs.app.fly_setup import Ports, fly_views
@@ -20,12 +19,11 @@ from gcs.mission import load_mission, with_overrides
 ROOT = Path(__file__).resolve().parents[2]
 MISSIONS = ROOT / "mission_configs"
 PROFILES = MISSIONS / "profiles"
-_blocks = itertools.count()
 
 
 def port_block() -> Ports:
-    """Bridge binds base + i, the link listens on base + 20 + i; 40 ports per flight."""
-    base = 27000 + 40 * (next(_blocks) + 25 * (os.getpid() % 20))
+    """Bridge binds base + i, the link listens on base + 20 + i; 40 probed free ports."""
+    (base,) = free_port_bases(1, 40)
     return Ports(vehicle_base=base, gcs_base=base + 20, mocap=base + 39)
 
 
