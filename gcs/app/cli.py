@@ -22,6 +22,13 @@ from typing import TYPE_CHECKING, TypeVar
 from gcs.app.fly_cli import configure_bridge, configure_fly, run_bridge, run_fly
 from gcs.app.fly_cli import fail as _fail
 from gcs.app.fly_cli import seconds_arg as _positive_float
+from gcs.app.view_cli import (
+    add_view_args,
+    check_view_args,
+    configure_export,
+    open_run_views,
+    run_export,
+)
 from gcs.exit_codes import HELP as EXIT_CODES_HELP
 from gcs.exit_codes import ExitCode
 from gcs.mission import CONTROLLER_KINDS, MissionError, MissionSpec, load_mission, with_overrides
@@ -102,11 +109,15 @@ def _configure_sim(p: argparse.ArgumentParser) -> None:
                    help="output directory (default runs/<mission name>)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    add_view_args(p)
 
 
 def _run_sim(args: argparse.Namespace) -> int:
     from gcs.app.simulate import build_sim_views, simulate
 
+    bad_view = check_view_args(args)
+    if bad_view is not None:
+        return _fail(bad_view, ExitCode.INVALID)
     loaded = _load_feasible(args, build_sim_views)
     if isinstance(loaded, int):
         return loaded
@@ -118,7 +129,8 @@ def _run_sim(args: argparse.Namespace) -> int:
         return _fail(f"{out_dir}: cannot create the output directory: "
                      f"{exc.strerror or exc}", ExitCode.INVALID)
     outcome = simulate(spec, sim_views, out_dir, plots=not args.no_plots,
-                       show_progress=not args.quiet)
+                       show_progress=not args.quiet,
+                       viewers=open_run_views(args, spec, out_dir))
     m = outcome.metrics
     if not args.quiet:
         conv = m["convergence_time_s"]
@@ -168,6 +180,8 @@ COMMANDS: list[Command] = [
             configure_bridge, run_bridge),
     Command("sweep", "Monte Carlo and parameter sweeps of a mission on Dask",
             configure_sweep, run_sweep),
+    Command("export", "a finished run as MCAP (Foxglove) or a Rerun recording",
+            configure_export, run_export),
 ]
 
 

@@ -27,7 +27,7 @@ from gcs.clock import WallClock
 from gcs.control import make_controller
 from gcs.exit_codes import ExitCode
 from gcs.link import GroundLink, LinkError
-from gcs.mission import MissionSpec
+from gcs.mission import MissionSpec, write_mission
 from gcs.runner.abort import AbortSettings
 from gcs.runner.cycle import ControlCycle
 from gcs.runner.events import EventLog
@@ -39,6 +39,7 @@ from gcs.runner.metrics import compute_metrics, write_metrics
 from gcs.runner.monitor import SafetyMonitor
 from gcs.runner.pacing import LockstepPacer, WallPacer
 from gcs.runner.recorder import Recorder
+from gcs.view.views import open_views
 
 from .fly_setup import (
     FlyViews,
@@ -76,6 +77,8 @@ class FlyOptions:
     mission_path: Path | None = None  # given: the embedded bridge runs as a child process
     # (per vehicle (uplink, downlink) or None, the tracker's or None): embedded bridge only
     link_faults: tuple[list[LinkPair | None], LinkPair | None] | None = None
+    view: str | None = None  # Rerun: "" spawns the viewer, else an .rrd path to write
+    mcap: Path | None = None  # the flight as MCAP, written as it flies
 
 
 @dataclass
@@ -202,8 +205,11 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
                                    and options.mission_path is None)
     wall = WallClock()
     w0 = wall.now()
-    events = EventLog(out / "events.jsonl")
-    recorder = Recorder(spec.n, out / "timeseries.csv")
+    write_mission(spec, out / "mission.yaml")
+    viewers = open_views(spec, view=options.view, mcap=options.mcap, run_name=out.name,
+                         tlog=out / "flight.tlog")
+    events = EventLog(out / "events.jsonl", viewers)
+    recorder = Recorder(spec.n, out / "timeseries.csv", viewers)
     embedded = options.connect is None
     lockstep = embedded and not options.realtime
     rate = spec.simulation.control_rate_hz
@@ -275,6 +281,7 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
         events.emit(runner.now(), "link_faults", **metrics["link_faults"])
     write_metrics(out / "metrics.json", metrics)
     events.close()
+    viewers.close()
     if options.plots and recorder.rows:
         from .plots import write_plots
 

@@ -123,6 +123,9 @@ def configure_fly(p: argparse.ArgumentParser) -> None:
                    help="with --px4: PX4's build folder (default $COOPLIFT_PX4_BUILD)")
     p.add_argument("--px4-imu", choices=("clean", "sih"), default="clean",
                    help="with --px4: the IMU noise sent to PX4 (cooplift bridge --px4-imu)")
+    from .view_cli import add_view_args
+
+    add_view_args(p)
     g = p.add_argument_group("link faults on every vehicle link of the embedded bridge "
                              "(override the mission's faults; docs/reliability.md)")
     g.add_argument("--link-loss", type=_probability, metavar="P",
@@ -172,7 +175,11 @@ def _link_faults(spec: MissionSpec) -> object:
 
 def run_fly(args: argparse.Namespace) -> int:
     from .fly_setup import fly_views
+    from .view_cli import check_view_args
 
+    bad_view = check_view_args(args)
+    if bad_view is not None:
+        return _fail(bad_view, ExitCode.INVALID)
     try:
         spec = load_mission(args.mission)
         if args.duration is not None:
@@ -206,6 +213,7 @@ def _fly_and_report(args: argparse.Namespace, spec: MissionSpec, fv: object,
     tracker = args.tracker or spec.connections.load_tracker
     bar = ProgressBar(not args.quiet, "fly")
     options = FlyOptions(out_dir=out, connect=connect, tracker=tracker,
+                         view=args.view, mcap=args.mcap,
                          realtime=args.realtime, ports=_ports(args), plots=not args.no_plots,
                          progress=bar.update,
                          mission_path=args.mission if args.bridge_process else None,

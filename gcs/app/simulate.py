@@ -17,6 +17,7 @@ from gcs.control import make_controller
 from gcs.flatness import FlatModel
 from gcs.link.thrust_model import ThrustModel
 from gcs.mission import views as mission_views
+from gcs.mission import write_mission
 from gcs.mission.preflight import flat_model
 from gcs.runner.cycle import ControlCycle
 from gcs.runner.latency import LatencyCompensator, ResponseModel
@@ -132,14 +133,18 @@ def prepare_sim_kernels(spec: Any, views: SimViews) -> Any:
 
 
 def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = True,
-             show_progress: bool = False, clock: Clock | None = None) -> SimOutcome:
-    """Run the mission's closed loop; ``spec`` is the validated ``MissionSpec``."""
+             show_progress: bool = False, clock: Clock | None = None,
+             viewers: Any = None) -> SimOutcome:
+    """Run the mission's closed loop; ``spec`` is the validated ``MissionSpec``.
+    ``viewers``: a ``gcs.view.views.RunViews`` shown every cycle (closed here)."""
     clock = clock or WallClock()
     kind = spec.controller.kind
     prepared = prepare_sim_kernels(spec, views)
     plant = Plant(views.physics, list(views.rate_loops), views.initial_state)
     csv_path = out_dir / "timeseries.csv" if out_dir is not None else None
-    recorder = Recorder(plant.n, csv_path)
+    recorder = Recorder(plant.n, csv_path, viewers)
+    if out_dir is not None:
+        write_mission(spec, out_dir / "mission.yaml")
     monitor = SafetyMonitor(views.limits) if views.limits is not None else None
     compensator = LatencyCompensator(views.response) if views.response is not None else None
     cycle = ControlCycle(views.controller, views.trajectory, views.thrust_models, recorder,
@@ -154,6 +159,8 @@ def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = 
     finally:
         close()
         recorder.close()
+        if viewers is not None:
+            viewers.close()
     metrics = compute_metrics(recorder, controller=kind, mission=spec.name,
                               sim_seconds=result.sim_seconds, wall_seconds=result.wall_seconds)
     metrics["kernels_compiled"] = prepared.functions

@@ -6,7 +6,7 @@ parameter types from a ``MissionSpec``; the command line is the one caller.
 """
 
 from .airframe import AirframeSpec, LoadSpec
-from .loader import DEFAULT_PROFILES_DIR, load_mission, with_overrides
+from .loader import DEFAULT_PROFILES_DIR, load_mission, with_overrides, write_mission
 from .schema import CONTROLLER_KINDS, MissionSpec, VehicleSpec
 from .yaml_io import MissionError
 
@@ -20,4 +20,5 @@ __all__ = [
     "VehicleSpec",
     "load_mission",
     "with_overrides",
+    "write_mission",
 ]

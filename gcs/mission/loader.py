@@ -107,6 +107,15 @@ def load_mission(path: str | Path, profiles_dir: Path | None = None) -> MissionS
     return validate_mission(data, path)
 
 
+def write_mission(spec: MissionSpec, path: Path) -> None:
+    """The mission as flown (profiles resolved, overrides applied) as a mission file that
+    ``load_mission`` reads back to an equal spec: a run's folder says what it ran."""
+    import yaml
+
+    text = yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
+    path.write_text(f"# the mission as this run flew it (cooplift)\n{text}", encoding="utf-8")
+
+
 def with_overrides(spec: MissionSpec, *, controller: str | None = None,
                    duration_s: float | None = None) -> MissionSpec:
     """The mission with command-line overrides applied, validated again."""

@@ -194,6 +194,7 @@ class ControlCycle:
             lyapunov=(lyap.load, lyap.cable, lyap.inner, lyap.total),
             sample_age=None if m.timing is None else m.timing.position_age,
             uplink=None if m.timing is None else m.timing.uplink,
+            quat=m.quat,
         )
         if self.recorder is not None:
             self.recorder.write(record)

@@ -29,8 +29,10 @@ def _plain(value: Any) -> Any:
 class EventLog:
     """Append-only event log; ``events`` keeps them in memory for the summary."""
 
-    def __init__(self, path: Path | None = None) -> None:
+    def __init__(self, path: Path | None = None, views: Any = None) -> None:
+        """``views``: an object whose ``event(dict)`` sees every event too."""
         self.events: list[dict[str, Any]] = []
+        self.views = views if views else None
         self._file: IO[str] | None = None
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -39,6 +41,8 @@ class EventLog:
     def emit(self, t: float, event: str, **fields: Any) -> dict[str, Any]:
         record = {"t": round(float(t), 6), "event": event, **_plain(fields)}
         self.events.append(record)
+        if self.views is not None:
+            self.views.event(record)
         if self._file is not None:
             self._file.write(json.dumps(record) + "\n")
             self._file.flush()

@@ -10,7 +10,7 @@ import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 import numpy as np
 
@@ -34,6 +34,8 @@ def columns(n: int) -> list[str]:
     for i in range(n):
         # age of vehicle i's position sample, and its uplink delay, s (nan without a link)
         cols += [f"age_{i}", f"uplink_{i}"]
+    for i in range(n):
+        cols += [f"q_{i}_{a}" for a in "wxyz"]  # attitude, body FRD -> NED (1 0 0 0 unknown)
     return cols
 
 
@@ -54,6 +56,7 @@ class CycleRecord:
     lyapunov: tuple[float, float, float, float]  # load, cable, inner, total
     sample_age: np.ndarray | None = None  # (n,) s, each vehicle's position sample
     uplink: np.ndarray | None = None  # (n,) s, each vehicle's estimated uplink delay
+    quat: np.ndarray | None = None  # (n, 4) (w, x, y, z) attitudes, body FRD -> NED
 
     def row(self) -> list[float]:
         """Values in ``columns(n)`` order (plain list building: this runs every cycle and
@@ -75,14 +78,18 @@ class CycleRecord:
         ups = [math.nan] * n if self.uplink is None else self.uplink.tolist()
         for age, up in zip(ages, ups, strict=True):
             out += (age, up)
+        out += ([1.0, 0.0, 0.0, 0.0] * n if self.quat is None else np.ravel(self.quat).tolist())
         return out
 
 
 class Recorder:
     """Writes ``timeseries.csv`` (if a path is given) and keeps the rows."""
 
-    def __init__(self, n: int, csv_path: Path | None = None) -> None:
+    def __init__(self, n: int, csv_path: Path | None = None, views: Any = None) -> None:
+        """``views``: an object whose ``record(CycleRecord)`` sees every row too
+        (``gcs.view.views.RunViews``)."""
         self.n = n
+        self.views = views if views else None
         self.header = columns(n)
         self.rows: list[list[float]] = []
         self._file: IO[str] | None = None
@@ -100,6 +107,8 @@ class Recorder:
     def write(self, record: CycleRecord) -> None:
         row = record.row()
         self.rows.append(row)
+        if self.views is not None:
+            self.views.record(record)
         if self._file is not None:
             self._file.write(self._row_format % tuple(row))
             self._file.flush()

@@ -22,6 +22,7 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "gcs/link": ("gcs.runner", "gcs.app", "gcs.tui", "gcs.mission", "sim_bridge"),
     "gcs/runner": ("gcs.app", "gcs.tui", "sim_bridge"),
     "gcs/tui": ("gcs.app", "sim_bridge"),
+    "gcs/view": ("gcs.runner", "gcs.link", "gcs.app", "gcs.tui", "sim_bridge"),
 }
 
 
