@@ -307,6 +307,9 @@ def configure_bridge(p: argparse.ArgumentParser) -> None:
     px4.add_argument("--px4-imu", choices=("clean", "sih"), default="clean",
                      help="IMU noise sent to PX4: a good IMU's (default) or PX4 SIH's "
                           "vibration-like levels while thrusting")
+    from .view_cli import add_view_args
+
+    add_view_args(p, mcap=False)
 
 
 def run_bridge(args: argparse.Namespace) -> int:
@@ -324,7 +327,14 @@ def _run_bridge(args: argparse.Namespace) -> int:
 
     from .fly_setup import bridge_setup, fly_views
     from .kernels import prepare, warm_plant
+    from .view_cli import check_view_args
 
+    bad_view = check_view_args(args)
+    if bad_view is not None:
+        return _fail(bad_view, ExitCode.INVALID)
+    if args.view is not None and (args.px4 or args.px4_attach):
+        return _fail("--view: not with --px4 (yet): view the flight from the ground station, "
+                     "cooplift fly --view", ExitCode.INVALID)
     try:
         spec = load_mission(args.mission)
         fv = fly_views(spec)
@@ -347,6 +357,11 @@ def _run_bridge(args: argparse.Namespace) -> int:
         bridge.start()
     except OSError as exc:
         return _fail(exc, ExitCode.LINK)
+    view = None
+    if args.view is not None:
+        from .bridge_view import attach_view
+
+        view = attach_view(bridge, spec, args.view)
     print(bridge.describe(), flush=True)
     parent = os.getppid()
 
@@ -367,4 +382,9 @@ def _run_bridge(args: argparse.Namespace) -> int:
         bridge.stop()
     except RuntimeError as exc:
         return _fail(exc, ExitCode.FAILED)
+    finally:
+        if view is not None:
+            view.close()
+    if bridge.engine.observer_error is not None:
+        _fail(f"--view: the view stopped: {bridge.engine.observer_error}", ExitCode.OK)
     return ExitCode.OK

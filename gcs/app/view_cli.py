@@ -13,12 +13,14 @@ from gcs.view.views import RunViews, open_views
 from .fly_cli import fail
 
 
-def add_view_args(p: argparse.ArgumentParser) -> None:
+def add_view_args(p: argparse.ArgumentParser, mcap: bool = True) -> None:
     g = p.add_argument_group("seeing the flight (docs/view.md)")
     g.add_argument("--view", nargs="?", const="", metavar="FILE.rrd",
                    help="a live 3-D view in the Rerun viewer (needs a display); with a "
                         "file, the recording is saved there instead (open it with "
                         "`rerun FILE.rrd`)")
+    if not mcap:
+        return
     g.add_argument("--mcap", type=Path, metavar="FILE.mcap",
                    help="write the flight as MCAP for Foxglove while it flies")
 
@@ -32,7 +34,8 @@ def check_view_args(args: argparse.Namespace) -> str | None:
             check_target(args.view)
         except ViewError as exc:
             return str(exc)
-    if args.mcap is not None:
+    mcap = getattr(args, "mcap", None)
+    if mcap is not None:
         if args.mcap.suffix != ".mcap":
             return f"--mcap {args.mcap}: the file must end in .mcap"
         if not args.mcap.parent.exists():

@@ -108,9 +108,10 @@ class RerunView:
     def _log_static(self) -> None:
         rec, spec = self.rec, self.spec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_DOWN, static=True)
-        rec.log("world/load/reference_path",
-                rr.LineStrips3D([spec.reference_path], colors=[REFERENCE_RGBA], radii=0.01),
-                static=True)
+        if len(spec.reference_path):
+            rec.log("world/load/reference_path",
+                    rr.LineStrips3D([spec.reference_path], colors=[REFERENCE_RGBA],
+                                    radii=0.01), static=True)
         if spec.geofence is not None:
             rec.log("world/geofence", rr.LineStrips3D(geofence_edges(spec.geofence),
                                                       colors=[GEOFENCE_RGBA], radii=0.01),
@@ -167,11 +168,14 @@ class RerunView:
                 colors=b.cable_rgba.reshape(rows * n, 4)).partition([n] * rows))
         rec.send_columns("world/load", indexes=times,
                          columns=rr.Points3D.columns(positions=b.x_l))
-        rec.send_columns("world/load/target", indexes=times,
-                         columns=rr.Points3D.columns(positions=b.x_ld))
-        for name, values in (("load_error", b.e_l_norm[:, None]), ("tension", b.tensions),
-                             ("thrust", b.thrust_n), ("tilt", b.tilt_deg),
-                             ("telemetry_age", b.sample_age)):
+        referenced = not np.isnan(b.x_ld).all()  # the bridge's view has no reference
+        plots = [("tension", b.tensions), ("thrust", b.thrust_n), ("tilt", b.tilt_deg),
+                 ("telemetry_age", b.sample_age)]
+        if referenced:
+            rec.send_columns("world/load/target", indexes=times,
+                             columns=rr.Points3D.columns(positions=b.x_ld))
+            plots.append(("load_error", b.e_l_norm[:, None]))
+        for name, values in plots:
             rec.send_columns(f"plots/{name}", indexes=times,
                              columns=rr.Scalars.columns(scalars=values))
         self._log_trails(b)
@@ -187,6 +191,8 @@ class RerunView:
         self.rec.log("world/load/trail", rr.LineStrips3D([load], colors=[LOAD_RGBA],
                                                          radii=0.008))
         refs = np.concatenate([p.x_quad_ref for p in self._trail])
+        if np.isnan(refs).all():
+            return
         for i in range(self.spec.n):
             self.rec.log(f"world/vehicle_ref/{i}/trail",
                          rr.LineStrips3D([refs[:, i]], colors=[self.spec.vehicle_rgba(i)],

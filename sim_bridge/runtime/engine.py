@@ -10,7 +10,7 @@ business, so the autopilot logic is the same in both modes and in replays.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from ..autopilot.config import AutopilotConfig
 from ..autopilot.mavlink_io import MAVLinkMessage
@@ -59,6 +59,19 @@ class Engine:
         for i in range(physics.n):
             self.autopilots[i].update(0.0, samples[i])
             self._sync(i)
+        self._observer: Callable[[Engine], None] | None = None
+        self.observer_error: str | None = None
+        self._observe_period_k = 1
+        self._next_observe = 0
+
+    def observe(self, observer: Callable[[Engine], None] | None, period_s: float) -> None:
+        """Call ``observer(engine)`` every ``period_s`` of simulated time, on the loop's
+        thread between physics steps (a viewer of the ground truth; it must not change
+        anything). An observer that raises is dropped (``observer_error`` says why) and
+        the simulation goes on."""
+        self._observer = observer
+        self._observe_period_k = max(1, int(round(period_s / self.dt)))
+        self._next_observe = self.k
 
     # ------------------------------------------------------------------ state
     @property
@@ -113,6 +126,13 @@ class Engine:
             k_next = min(k_target, max(self.next_event_step(), self.k + 1))
             self._physics(k_next - self.k)
             self.k = k_next
+            if self._observer is not None and self.k >= self._next_observe:
+                self._next_observe = self.k + self._observe_period_k
+                try:
+                    self._observer(self)
+                except Exception as exc:  # a viewer's failure must not take the vehicles down
+                    self._observer = None
+                    self.observer_error = repr(exc)
 
     def _physics(self, steps: int) -> None:
         if self.fault is not None:
