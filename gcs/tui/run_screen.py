@@ -3,7 +3,7 @@
 Per-vehicle table, load error and tensions as numbers and plots, the phase,
 elapsed and remaining time, the event log and, once over, the results. Abort and
 quit are the app's keys (they work on every screen); this screen's own keys are
-going back and the replay controls.
+going back, the replay controls and ``v``, the run in Rerun's 3-D viewer.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from gcs.clock import WallClock
 
 from .model import RunModel
 from .sources import LiveSource, ReplaySource, plot_files
+from .view3d import export_and_open
 from .widgets import (
     Curves,
     LoadPanel,
@@ -55,6 +56,7 @@ class RunScreen(Screen):
         Binding("space", "pause", "Pause"),
         Binding("plus,equals_sign", "speed(1)", "Faster"),
         Binding("minus", "speed(-1)", "Slower"),
+        Binding("v", "view3d", "3-D view"),
     ]
 
     def __init__(self, model: RunModel, source: LiveSource | ReplaySource, view: RunView,
@@ -181,4 +183,11 @@ class RunScreen(Screen):
     def action_speed(self, step: int) -> None:
         if isinstance(self.source, ReplaySource):
             self.source.change_speed(step)
+
+    def action_view3d(self) -> None:
+        """The run so far in the Rerun viewer (``view3d``), exported off the UI thread."""
+        self.app.notify("3-D view: exporting the run ...")
+        self.run_worker(lambda: self.app.call_from_thread(
+            self.app.notify, export_and_open(self.view.out_dir)), thread=True,
+            group="view3d", exclusive=True)
 

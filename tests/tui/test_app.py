@@ -54,7 +54,10 @@ def _inside(widget: object, width: int, height: int) -> bool:
     return r.width > 0 and r.height > 0 and r.right <= width and r.bottom <= height
 
 
-async def test_sim_run_completes_then_replays(missions_dir: Path, tmp_path: Path) -> None:
+async def test_sim_run_completes_then_replays(missions_dir: Path, tmp_path: Path,
+                                             monkeypatch) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)  # the 3-D view is saved, not opened
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     short_mission(missions_dir, 3.0)
     app = _app(missions_dir, tmp_path, replay_pace=ReplaySettings(speed=16.0))
     async with app.run_test(size=SIZE) as pilot:
@@ -75,6 +78,11 @@ async def test_sim_run_completes_then_replays(missions_dir: Path, tmp_path: Path
         assert str(out) in results
         # the numbers shown are the last row's
         assert f"{rows[-1]['e_l_norm']:.3f}" in str(screen.query_one(LoadPanel).content)
+        # v: the run as a Rerun recording (no display here: saved, its path shown)
+        await pilot.press("v")
+        await wait_until(pilot, lambda: any(n.startswith("3-D view saved to")
+                                            for n in app.notices), SLOW_S, "the 3-D view")
+        assert (out / "flight.rrd").stat().st_size > 0
         # layout at 80x24, then larger and back: nothing lost, nothing crashes
         for w, h in (SIZE, (132, 43), (100, 30), SIZE):
             await pilot.resize_terminal(w, h)
