@@ -283,9 +283,13 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
     events.close()
     viewers.close()
     if options.plots and recorder.rows:
+        from gcs.view.snapshot import write_scene_snapshot
+
         from .plots import write_plots
 
         write_plots(recorder, out, f"{spec.name} ({spec.controller.kind}, fly)")
+        write_scene_snapshot(spec, recorder.header, recorder.array(), out,
+                             f"{spec.name} ({spec.controller.kind}, fly)")
     return FlyOutcome(result, metrics, events, recorder, out, bridge, runner)
 
 

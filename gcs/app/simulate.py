@@ -170,7 +170,11 @@ def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = 
     if out_dir is not None:
         write_metrics(out_dir / "metrics.json", metrics)
         if plots:
+            from gcs.view.snapshot import write_scene_snapshot
+
             from .plots import write_plots
 
             write_plots(recorder, out_dir, f"{spec.name} ({kind})")
+            write_scene_snapshot(spec, recorder.header, recorder.array(), out_dir,
+                                 f"{spec.name} ({kind})")
     return SimOutcome(result=result, metrics=metrics, recorder=recorder, out_dir=out_dir)

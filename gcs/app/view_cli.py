@@ -56,6 +56,8 @@ def configure_export(p: argparse.ArgumentParser) -> None:
                    help="write MCAP for Foxglove (default RUN_DIR/flight.mcap)")
     p.add_argument("--rrd", nargs="?", const="", metavar="FILE.rrd",
                    help="write a Rerun recording (default RUN_DIR/flight.rrd)")
+    p.add_argument("--png", nargs="?", const="", metavar="FILE.png",
+                   help="a 3-D snapshot of the last instant (default RUN_DIR/scene_3d.png)")
     p.add_argument("--mission", type=Path, metavar="FILE",
                    help="the mission the run flew (default RUN_DIR/mission.yaml)")
 
@@ -63,20 +65,22 @@ def configure_export(p: argparse.ArgumentParser) -> None:
 def run_export(args: argparse.Namespace) -> int:
     from gcs.view.export import ExportError, export_run
 
-    if args.mcap is None and args.rrd is None:
-        return fail("export: nothing to write: give --mcap and/or --rrd", ExitCode.INVALID)
+    if args.mcap is None and args.rrd is None and args.png is None:
+        return fail("export: nothing to write: give --mcap, --rrd and/or --png",
+                    ExitCode.INVALID)
     mcap = None if args.mcap is None else Path(args.mcap or args.run_dir / "flight.mcap")
     rrd = None if args.rrd is None else Path(args.rrd or args.run_dir / "flight.rrd")
-    for path, suffix in ((mcap, ".mcap"), (rrd, ".rrd")):
+    png = None if args.png is None else Path(args.png or args.run_dir / "scene_3d.png")
+    for path, suffix in ((mcap, ".mcap"), (rrd, ".rrd"), (png, ".png")):
         if path is not None and path.suffix != suffix:
             return fail(f"export: {path}: the file must end in {suffix}", ExitCode.INVALID)
     try:
-        done = export_run(args.run_dir, mcap=mcap, rrd=rrd, mission=args.mission)
+        done = export_run(args.run_dir, mcap=mcap, rrd=rrd, png=png, mission=args.mission)
     except ExportError as exc:
         return fail(exc, ExitCode.INVALID)
     except OSError as exc:
         return fail(f"export: {exc.filename or ''}: {exc.strerror or exc}", ExitCode.INVALID)
-    wrote = " and ".join(str(p) for p in (done.mcap, done.rrd) if p is not None)
+    wrote = " and ".join(str(p) for p in (done.mcap, done.rrd, done.png) if p is not None)
     print(f"{args.run_dir}: {done.cycles} cycles, {done.events} events, "
           f"{done.mavlink_frames} MAVLink frames -> {wrote}")
     return ExitCode.OK

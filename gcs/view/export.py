@@ -30,6 +30,7 @@ class ExportResult:
     mavlink_frames: int
     mcap: Path | None
     rrd: Path | None
+    png: Path | None = None
 
 
 def read_timeseries(path: Path) -> tuple[list[str], np.ndarray]:
@@ -81,8 +82,9 @@ def run_mission(run_dir: Path, mission: Path | None) -> MissionSpec:
 
 
 def export_run(run_dir: Path, *, mcap: Path | None = None, rrd: Path | None = None,
-               mission: Path | None = None) -> ExportResult:
-    """Write the run as MCAP (``mcap``) and/or a Rerun recording (``rrd``)."""
+               png: Path | None = None, mission: Path | None = None) -> ExportResult:
+    """Write the run as MCAP (``mcap``), a Rerun recording (``rrd``) and/or a 3-D
+    snapshot of its last instant (``png``)."""
     if not run_dir.is_dir():
         raise ExportError(f"{run_dir}: not a run folder")
     ts = run_dir / TIMESERIES
@@ -121,8 +123,13 @@ def export_run(run_dir: Path, *, mcap: Path | None = None, rrd: Path | None = No
                 view.event(event)
         finally:
             view.close()
+    if png is not None and len(data):
+        from .snapshot import render_snapshot
+
+        render_snapshot(SceneBatch.of_columns(data, header, scene), scene, png,
+                        f"{spec.name} ({run_dir.name})")
     return ExportResult(cycles=len(data), events=len(events), mavlink_frames=frames,
-                        mcap=mcap, rrd=rrd)
+                        mcap=mcap, rrd=rrd, png=png if png is not None and len(data) else None)
 
 
 def _batches(t: np.ndarray, span_s: float) -> list[slice]:

@@ -45,7 +45,7 @@ def test_export_refuses_what_is_not_a_run(capsys, tmp_path, sim_run):
     assert main(["export", str(tmp_path), "--mcap"]) == 2
     assert "no timeseries.csv" in _one_line(capsys)
     assert main(["export", str(sim_run.out)]) == 2
-    assert "give --mcap and/or --rrd" in _one_line(capsys)
+    assert "give --mcap, --rrd and/or --png" in _one_line(capsys)
     assert main(["export", str(sim_run.out), "--mcap", str(tmp_path / "x.rrd")]) == 2
     assert "must end in .mcap" in _one_line(capsys)
 
