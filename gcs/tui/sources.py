@@ -16,6 +16,7 @@ from typing import Any
 
 from gcs.clock import Clock, UnixClock
 from gcs.exit_codes import MEANING as EXIT_MEANING
+from gcs.view.timeline import Timeline
 
 from .followers import CsvFollower, JsonlFollower, TlogFollower, TlogRecord
 from .model import RunModel, event_time, shown_column
@@ -137,35 +138,6 @@ def run_shape(run_dir: Path) -> tuple[int, float]:
     return n, (last if math.isfinite(last) else 0.0)
 
 
-@dataclass(frozen=True)
-class Timeline:
-    """How the three clocks of a run map onto its run time (the events' ``t``).
-
-    ``timeseries.csv`` counts mission time, from the engagement (the ``engaged``
-    event) in ``fly``, from 0 in ``sim``; ``flight.tlog`` stamps wall time, which in
-    lockstep runs faster or slower than run time: its span is stretched onto the
-    events' span (both start with the run and end with it)."""
-
-    row_offset: float = 0.0  # run time of mission time 0
-    tlog_start: float = 0.0  # Unix s of the first frame
-    tlog_scale: float = 1.0  # run seconds per tlog (wall) second
-
-    @staticmethod
-    def of(events: list[dict[str, Any]], frames: list[TlogRecord]) -> Timeline:
-        times = [t for t in (event_time(e) for e in events) if t is not None]
-        engaged = next((event_time(e) for e in events if e.get("event") == "engaged"), None)
-        start = frames[0].unix_time if frames else 0.0
-        span = frames[-1].unix_time - start if frames else 0.0
-        scale = max(times) / span if times and span > 0 and max(times) > 0 else 1.0
-        return Timeline(engaged or 0.0, start, scale)
-
-    def tlog_time(self, unix_time: float) -> float:
-        return (unix_time - self.tlog_start) * self.tlog_scale
-
-    def unix_time(self, run_time: float) -> float:
-        return self.tlog_start + run_time / self.tlog_scale
-
-
 class ReplaySource:
     """A past run replayed: rows, events and MAVLink frames are released into the
     model as the replay clock (run time, ``Timeline``) passes their time."""
@@ -180,7 +152,11 @@ class ReplaySource:
         self._rows = CsvFollower(run_dir / TIMESERIES).poll()
         self._events = JsonlFollower(run_dir / EVENTS).poll()
         self._frames: list[TlogRecord] = TlogFollower(run_dir / TLOG).poll()
-        self.timeline = Timeline.of(self._events, self._frames)
+        frames = self._frames
+        self.timeline = Timeline.of(
+            [t for t in (event_time(e) for e in self._events) if t is not None],
+            next((event_time(e) for e in self._events if e.get("event") == "engaged"), None),
+            (frames[0].unix_time, frames[-1].unix_time) if frames else None)
         self._i = self._j = self._k = 0
         ends = [self._row_time(self._rows[-1])] if self._rows else []
         ends += [t for t in (event_time(e) for e in self._events) if t is not None]

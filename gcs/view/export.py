@@ -15,6 +15,7 @@ import numpy as np
 from gcs.mission import MissionError, MissionSpec, load_mission
 
 from .scene import SceneBatch, SceneSpec
+from .timeline import engaged_time
 
 TIMESERIES, EVENTS, TLOG, MISSION = "timeseries.csv", "events.jsonl", "flight.tlog", "mission.yaml"
 
@@ -98,24 +99,28 @@ def export_run(run_dir: Path, *, mcap: Path | None = None, rrd: Path | None = No
         raise ExportError(f"{ts}: its columns are not those of {spec.n} vehicles "
                           f"(mission {spec.name})")
     events = read_events(run_dir / EVENTS)
+    engaged = engaged_time(events)
+    event_times = [float(e["t"]) for e in events]
     frames = 0
     if mcap is not None:
         from .mcap_log import McapLog
 
         log = McapLog(scene, mcap)
+        log.row_offset = engaged or 0.0
         try:
             if len(data):
                 log.log_batch(SceneBatch.of_columns(data, header, scene))
             for event in events:
                 log.event(event)
             if (run_dir / TLOG).exists():
-                frames = log.log_tlog(run_dir / TLOG)
+                frames = log.log_tlog(run_dir / TLOG, event_times, engaged)
         finally:
             log.close()
     if rrd is not None:
         from .rerun_log import FLUSH_S, RerunView
 
         view = RerunView(scene, str(rrd), run_dir.name)
+        view.row_offset = engaged or 0.0
         try:
             for rows in _batches(data[:, header.index("t")], FLUSH_S):
                 view.log_batch(SceneBatch.of_columns(data[rows], header, scene))

@@ -13,9 +13,13 @@ Channels (log times in ns of the run's time, the ``t`` of ``timeseries.csv``):
   tensions, thrust, tilt, telemetry age, for Foxglove's plots
 - ``/events`` (foxglove.Log): the run's events (phases, commands, aborts)
 - ``/mavlink/{MESSAGE}`` (JSON, one channel per message type): every frame of
-  ``flight.tlog``, decoded, with its system and component ids. These are stamped by
-  the tlog's wall clock, rebased to the first frame: in a lockstep flight, which runs
-  faster than real time, they do not line up with the simulated time of the others.
+  ``flight.tlog``, decoded, with its system and component ids. The tlog stamps wall
+  time; its span is stretched onto the events' (``gcs.view.timeline``, as the TUI's
+  replay does), so in a lockstep flight the frames line up with the rest to within
+  the pacing's unevenness.
+
+Log times are the run's time (the events' ``t``): a ``fly``'s rows count from its
+engagement and are shifted by ``row_offset`` (the ``engaged`` event's time).
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from .scene import (
     SceneSpec,
     geofence_edges,
 )
+from .timeline import Timeline
 
 FLUSH_S = 0.5  # of the run's time: messages reach the file this far behind the flight
 FRAME = "ned"
@@ -128,6 +133,7 @@ class McapLog:
         self._events = fc.LogChannel("/events", context=ctx)
         self._mavlink: dict[str, foxglove.Channel] = {}
         self.frames = 0
+        self.row_offset = 0.0  # run time of the rows' t = 0 (a fly's engagement)
         self._started = False
         self._buffer = RecordBuffer(spec, FLUSH_S)
         self._colors: dict[tuple[int, ...], fm.Color] = {}
@@ -178,7 +184,7 @@ class McapLog:
         x_l, x_ld = b.x_l.tolist(), b.x_ld.tolist()
         metrics = np.column_stack([b.t, b.e_l_norm])
         for k in range(b.rows):
-            t = float(metrics[k, 0])
+            t = float(metrics[k, 0]) + self.row_offset
             if not self._started:
                 self._start(t)
             ns, stamp = _ns(t), _stamp(t)
@@ -215,7 +221,7 @@ class McapLog:
             self._load_pose.log(fm.PoseInFrame(timestamp=stamp, frame_id=FRAME,
                                                pose=load_pose), log_time=ns)
             self._metrics.log({
-                "t": t, "load_error": float(metrics[k, 1]),
+                "t": float(metrics[k, 0]), "load_error": float(metrics[k, 1]),
                 "tension": _finite(b.tensions[k]), "thrust": _finite(b.thrust_n[k]),
                 "tilt_deg": _finite(b.tilt_deg[k]),
                 "telemetry_age": _finite(b.sample_age[k])}, log_time=ns)
@@ -238,23 +244,26 @@ class McapLog:
                                 message=f"{event['event']} {fields}".strip()),
                          log_time=_ns(t))
 
-    def log_tlog(self, path: Path) -> int:
-        """Every frame of a tlog, decoded, one channel per message type; returns the
-        number of frames written."""
+    def log_tlog(self, path: Path, event_times: list[float] | None = None,
+                 engaged: float | None = None) -> int:
+        """Every frame of a tlog, decoded, one channel per message type, its wall stamp
+        put on the run's time (``gcs.view.timeline``: stretched onto the events' span
+        when they are given, else rebased to the first frame); returns the number of
+        frames written."""
         from pymavlink import mavutil
 
         log = mavutil.mavlink_connection(str(path), dialect="common", robust_parsing=True)
-        first: float | None = None
-        count = 0
-        while True:
-            msg = log.recv_match()
-            if msg is None:
-                break
+        frames = []
+        while (msg := log.recv_match()) is not None:
+            if msg.get_type() != "BAD_DATA":
+                frames.append(msg)
+        log.close()
+        if not frames:
+            return 0
+        span = (float(frames[0]._timestamp), float(frames[-1]._timestamp))
+        timeline = Timeline.of(event_times or [], engaged, span)
+        for msg in frames:
             kind = msg.get_type()
-            if kind == "BAD_DATA":
-                continue
-            stamp = float(getattr(msg, "_timestamp", 0.0))
-            first = stamp if first is None else first
             fields = {k: _json_safe(v) for k, v in msg.to_dict().items()
                       if k != "mavpackettype"}
             fields["sysid"], fields["compid"] = msg.get_srcSystem(), msg.get_srcComponent()
@@ -263,10 +272,8 @@ class McapLog:
                 channel = foxglove.Channel(f"/mavlink/{kind}", context=self._ctx,
                                            message_encoding="json")
                 self._mavlink[kind] = channel
-            channel.log(fields, log_time=_ns(stamp - first))
-            count += 1
-        log.close()
-        return count
+            channel.log(fields, log_time=_ns(max(timeline.tlog_time(msg._timestamp), 0.0)))
+        return len(frames)
 
     def flush(self) -> None:
         batch = self._buffer.take()

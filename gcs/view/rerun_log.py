@@ -1,5 +1,6 @@
 """A live 3-D view of a flight in Rerun (rerun-sdk): the scene of ``gcs.view.scene``
-logged on the ``sim_time`` timeline, one row per control cycle.
+logged on the ``sim_time`` timeline (the run's time: the events' ``t``; a ``fly``'s rows,
+which count from its engagement, are shifted by ``row_offset``), one row per cycle.
 
 Entity paths (every one is written by every run; tests/view reads them back):
 
@@ -102,6 +103,7 @@ class RerunView:
         self._buffer = RecordBuffer(spec, FLUSH_S)
         self._trail: list[SceneBatch] = []
         self.frames = 0
+        self.row_offset = 0.0  # run time of the rows' t = 0 (a fly's engagement)
         self._log_static()
 
     # ------------------------------------------------------------------ static
@@ -155,7 +157,7 @@ class RerunView:
     def log_batch(self, b: SceneBatch) -> None:
         """One ``send_columns`` per entity for the batch's rows."""
         rec, n, rows = self.rec, self.spec.n, b.rows
-        times = [rr.TimeColumn(TIMELINE, duration=b.t)]
+        times = [rr.TimeColumn(TIMELINE, duration=b.t + self.row_offset)]
         for i in range(n):
             rec.send_columns(f"world/vehicle/{i}", indexes=times, columns=rr.Transform3D.columns(
                 translation=b.x_quad[:, i], quaternion=b.quat_xyzw[:, i]))
@@ -186,7 +188,7 @@ class RerunView:
         self._trail.append(b)
         while len(self._trail) > 1 and b.t[-1] - self._trail[0].t[-1] > TRAIL_S:
             self._trail.pop(0)
-        self.rec.set_time(TIMELINE, duration=float(b.t[-1]))
+        self.rec.set_time(TIMELINE, duration=float(b.t[-1]) + self.row_offset)
         load = np.concatenate([p.x_l for p in self._trail])
         self.rec.log("world/load/trail", rr.LineStrips3D([load], colors=[LOAD_RGBA],
                                                          radii=0.008))

@@ -19,12 +19,21 @@ class RunViews:
 
     sinks: list[Any] = field(default_factory=list)
     tlog: Path | None = None
+    event_times: list[float] = field(default_factory=list)
+    engaged: float | None = None
 
     def record(self, record: Any) -> None:
         for sink in self.sinks:
             sink.record(record)
 
     def event(self, event: dict[str, Any]) -> None:
+        t = float(event["t"])
+        self.event_times.append(t)
+        if event.get("event") == "engaged":  # a fly's rows count from here
+            self.engaged = t
+            for sink in self.sinks:
+                sink.flush()
+                sink.row_offset = t
         for sink in self.sinks:
             sink.event(event)
 
@@ -32,7 +41,7 @@ class RunViews:
         for sink in self.sinks:
             sink.flush()
             if self.tlog is not None and self.tlog.exists() and hasattr(sink, "log_tlog"):
-                sink.log_tlog(self.tlog)
+                sink.log_tlog(self.tlog, self.event_times, self.engaged)
             sink.close()
         self.sinks = []
 

@@ -15,7 +15,8 @@ from mcap_protobuf.decoder import DecoderFactory
 from pymavlink import mavutil
 
 from gcs.app.cli import main
-from gcs.view.export import read_timeseries
+from gcs.view.export import read_events, read_timeseries
+from gcs.view.timeline import engaged_time
 
 SCHEMAS = {"/tf": "foxglove.FrameTransform", "/scene": "foxglove.SceneUpdate",
            "/scene/static": "foxglove.SceneUpdate", "/load/pose": "foxglove.PoseInFrame",
@@ -67,8 +68,17 @@ def test_every_channel_present_monotonic_one_message_per_cycle(which, request) -
         assert np.all(np.diff(stamps) >= 0), f"{topic}: log times go back"
     for topic in PER_CYCLE:
         assert len(times[topic]) == len(data), topic
-    np.testing.assert_array_equal(times["/scene"], np.rint(data[:, 0] * 1e9).astype(np.int64))
+    # on the run's time: a fly's rows count from its engagement
+    events = read_events(run.out / "events.jsonl")
+    offset = engaged_time(events) or 0.0
+    assert (offset > 0) == (which == "fly_run")
+    np.testing.assert_array_equal(times["/scene"],
+                                  np.rint((data[:, 0] + offset) * 1e9).astype(np.int64))
     assert len(times["/scene/static"]) == 1
+    if events:  # the MAVLink frames span the run, as the events do
+        frames = np.concatenate([v for k, v in times.items() if k.startswith("/mavlink/")])
+        assert frames.min() == 0
+        assert abs(frames.max() / 1e9 - max(e["t"] for e in events)) < 1e-6
 
 
 def test_fly_mcap_has_every_tlog_frame_and_event(fly_run) -> None:
