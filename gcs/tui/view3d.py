@@ -8,18 +8,14 @@ it elsewhere (``rerun FLIGHT.rrd``). The flight itself is never slowed by this.
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
 
+from gcs.view.display import has_display
+
 RECORDING = "flight.rrd"
 EXPORT_TIMEOUT_S = 120.0
-
-
-def has_display() -> bool:
-    return sys.platform in ("darwin", "win32") or bool(
-        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def export_and_open(run_dir: Path, python: str = sys.executable) -> str:

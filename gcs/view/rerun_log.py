@@ -22,8 +22,6 @@ logging a few percent of a lockstep ``fly`` cycle (``bench/view.py``).
 
 from __future__ import annotations
 
-import os
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +29,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from .display import has_display
 from .scene import (
     GEOFENCE_RGBA,
     LOAD_RGBA,
@@ -51,12 +50,6 @@ APPLICATION_ID = "cooplift"
 
 class ViewError(ValueError):
     """A view that cannot be opened (no display for a live viewer, a bad path)."""
-
-
-def has_display() -> bool:
-    """Whether a native viewer window can open here."""
-    return sys.platform in ("darwin", "win32") or bool(
-        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def check_target(target: str) -> None:
