@@ -132,7 +132,7 @@ def export_run(run_dir: Path, *, mcap: Path | None = None, rrd: Path | None = No
         from .snapshot import render_snapshot
 
         render_snapshot(SceneBatch.of_columns(data, header, scene), scene, png,
-                        f"{spec.name} ({run_dir.name})")
+                        f"{spec.name} ({spec.controller.kind})")
     return ExportResult(cycles=len(data), events=len(events), mavlink_frames=frames,
                         mcap=mcap, rrd=rrd, png=png if png is not None and len(data) else None)
 

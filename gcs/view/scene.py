@@ -31,8 +31,9 @@ REFERENCE_PATH_POINTS = 400
 SLACK_RGBA = (230, 40, 40, 255)
 LOW_RGBA = np.array([245, 170, 30, 255], dtype=float)
 FULL_RGBA = np.array([30, 170, 160, 255], dtype=float)
-VEHICLE_RGBA = [(70, 130, 230, 255), (230, 120, 50, 255), (120, 190, 70, 255),
-                (180, 90, 200, 255), (220, 200, 60, 255), (90, 200, 220, 255)]
+# the vehicles' colours stay clear of the cables' amber-to-teal scale
+VEHICLE_RGBA = [(70, 130, 230, 255), (230, 110, 60, 255), (170, 80, 200, 255),
+                (200, 60, 120, 255), (110, 110, 110, 255), (40, 60, 160, 255)]
 LOAD_RGBA = (240, 240, 240, 255)
 REFERENCE_RGBA = (150, 150, 150, 255)
 GEOFENCE_RGBA = (200, 60, 60, 255)
