@@ -59,12 +59,13 @@ def main() -> None:
             loops[v].append(wall)
             print(f"  round {k + 1} {v:5s}: loop {wall:.2f} s ({30.0 / wall:.1f}x real time), "
                   f"final load error {err:.4f} m", flush=True)
-    base = statistics.median(loops["none"])
-    print(f"lockstep fly loop, median of {args.repeat}:")
+    base, best = statistics.median(loops["none"]), min(loops["none"])
+    print(f"lockstep fly loop over {args.repeat} rounds (median; best, the figure least "
+          f"disturbed by the rest of the machine):")
     for v in VARIANTS:
-        med = statistics.median(loops[v])
-        print(f"  {v:5s}: {med:.2f} s  {30.0 / med:.1f}x real time  "
-              f"{med / base:.3f}x the loop without a view")
+        med, low = statistics.median(loops[v]), min(loops[v])
+        print(f"  {v:5s}: median {med:.2f} s ({30.0 / med:.1f}x real time, {med / base:.3f}x "
+              f"no view); best {low:.2f} s ({low / best:.3f}x no view)")
 
 
 if __name__ == "__main__":

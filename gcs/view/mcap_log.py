@@ -7,8 +7,8 @@ Channels (log times in ns of the run's time, the ``t`` of ``timeseries.csv``):
 - ``/scene`` (foxglove.SceneUpdate), one per control cycle: each vehicle (a box with
   its thrust arrow), the cables coloured by tension (slack in red), the load and its
   reference point; ``/scene/static``: the reference path and the geofence, once
-- ``/load/pose`` (foxglove.PoseInFrame) and ``/vehicles/poses`` (foxglove.PosesInFrame,
-  vehicle i the i-th pose), per cycle
+- ``/poses`` (foxglove.PosesInFrame), per cycle: vehicle i's pose is the i-th, the
+  load's the last
 - ``/metrics`` (JSON, schema ``cooplift.CycleMetrics``), per cycle: load error,
   tensions, thrust, tilt, telemetry age, for Foxglove's plots
 - ``/events`` (foxglove.Log): the run's events (phases, commands, aborts)
@@ -40,14 +40,12 @@ from .scene import (
     LOAD_RGBA,
     REFERENCE_RGBA,
     THRUST_ARROW_M_PER_N,
-    RecordBuffer,
     SceneBatch,
     SceneSpec,
     geofence_edges,
 )
 from .timeline import Timeline
 
-FLUSH_S = 0.5  # of the run's time: messages reach the file this far behind the flight
 FRAME = "ned"
 ROOT_FRAME = "world"
 # NED -> Foxglove's z-up world: a half turn about (1, 1, 0) / sqrt(2) swaps x and y and
@@ -107,13 +105,15 @@ def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      aw * bw - ax * bx - ay * by - az * bz], axis=-1)
 
 
-def _finite(values: np.ndarray) -> list[float | None]:
-    return [float(v) if math.isfinite(v) else None for v in values.tolist()]
+def _finite_rows(values: np.ndarray) -> list[list[float | None]]:
+    """Rows as lists, non-finite values as None (JSON has no NaN)."""
+    return [[v if math.isfinite(v) else None for v in row] for row in values.tolist()]
 
 
 class McapLog:
-    """``record(CycleRecord)`` per cycle (or ``log_batch``), ``event(dict)``,
-    ``log_tlog(path)``, ``close()``; messages go to the file as they come."""
+    """``log_batch(SceneBatch)`` (one message per channel per row), ``event(dict)``,
+    ``log_tlog(path)``, ``close()``; messages go to the file as they come (a run's
+    batches come from ``gcs.view.views.RunViews``, half a second apart)."""
 
     def __init__(self, spec: SceneSpec, path: Path) -> None:
         self.spec = spec
@@ -125,8 +125,7 @@ class McapLog:
         self._tf = fc.FrameTransformChannel("/tf", context=ctx)
         self._scene = fc.SceneUpdateChannel("/scene", context=ctx)
         self._static = fc.SceneUpdateChannel("/scene/static", context=ctx)
-        self._load_pose = fc.PoseInFrameChannel("/load/pose", context=ctx)
-        self._vehicle_poses = fc.PosesInFrameChannel("/vehicles/poses", context=ctx)
+        self._poses = fc.PosesInFrameChannel("/poses", context=ctx)
         self._metrics = foxglove.Channel("/metrics", context=ctx, schema=foxglove.Schema(
             name="cooplift.CycleMetrics", encoding="jsonschema",
             data=json.dumps(METRICS_SCHEMA).encode()), message_encoding="json")
@@ -135,7 +134,6 @@ class McapLog:
         self.frames = 0
         self.row_offset = 0.0  # run time of the rows' t = 0 (a fly's engagement)
         self._started = False
-        self._buffer = RecordBuffer(spec, FLUSH_S)
         self._colors: dict[tuple[int, ...], fm.Color] = {}
         self._vehicle_color = [_color(spec.vehicle_rgba(i)) for i in range(spec.n)]
         self._body_size = [fm.Vector3(x=2 * a, y=2 * a, z=0.08) for a in spec.arm_length]
@@ -167,11 +165,6 @@ class McapLog:
                                         color=_color(GEOFENCE_RGBA))]))
         self._static.log(fm.SceneUpdate(entities=entities), log_time=_ns(t))
 
-    def record(self, record: Any) -> None:
-        batch = self._buffer.add(record)
-        if batch is not None:
-            self.log_batch(batch)
-
     def log_batch(self, b: SceneBatch) -> None:
         spec, n = self.spec, self.spec.n
         # per batch, not per row: numpy over the rows, then plain lists (a row's
@@ -183,6 +176,8 @@ class McapLog:
         cable_rgba = [[tuple(c) for c in row] for row in b.cable_rgba.tolist()]
         x_l, x_ld = b.x_l.tolist(), b.x_ld.tolist()
         metrics = np.column_stack([b.t, b.e_l_norm])
+        tensions, thrust = _finite_rows(b.tensions), _finite_rows(b.thrust_n)
+        tilt, age = _finite_rows(b.tilt_deg), _finite_rows(b.sample_age)
         for k in range(b.rows):
             t = float(metrics[k, 0]) + self.row_offset
             if not self._started:
@@ -209,6 +204,7 @@ class McapLog:
                                             points=[_point(p) for p in strips[k]],
                                             colors=colors)]))
             load_pose = _pose(x_l[k])
+            poses.append(load_pose)
             entities.append(fm.SceneEntity(
                 timestamp=stamp, frame_id=FRAME, id="load",
                 spheres=[fm.SpherePrimitive(pose=load_pose, size=self._load_size,
@@ -216,15 +212,12 @@ class McapLog:
                          fm.SpherePrimitive(pose=_pose(x_ld[k]), size=self._target_size,
                                             color=self._target_color)]))
             self._scene.log(fm.SceneUpdate(entities=entities), log_time=ns)
-            self._vehicle_poses.log(fm.PosesInFrame(timestamp=stamp, frame_id=FRAME,
-                                                    poses=poses), log_time=ns)
-            self._load_pose.log(fm.PoseInFrame(timestamp=stamp, frame_id=FRAME,
-                                               pose=load_pose), log_time=ns)
+            self._poses.log(fm.PosesInFrame(timestamp=stamp, frame_id=FRAME, poses=poses),
+                            log_time=ns)
             self._metrics.log({
                 "t": float(metrics[k, 0]), "load_error": float(metrics[k, 1]),
-                "tension": _finite(b.tensions[k]), "thrust": _finite(b.thrust_n[k]),
-                "tilt_deg": _finite(b.tilt_deg[k]),
-                "telemetry_age": _finite(b.sample_age[k])}, log_time=ns)
+                "tension": tensions[k], "thrust": thrust[k], "tilt_deg": tilt[k],
+                "telemetry_age": age[k]}, log_time=ns)
             self.frames += 1
 
     def _color(self, rgba: tuple[int, ...]) -> fm.Color:
@@ -275,13 +268,7 @@ class McapLog:
             channel.log(fields, log_time=_ns(max(timeline.tlog_time(msg._timestamp), 0.0)))
         return len(frames)
 
-    def flush(self) -> None:
-        batch = self._buffer.take()
-        if batch is not None:
-            self.log_batch(batch)
-
     def close(self) -> None:
-        self.flush()
         self._writer.close()
 
 

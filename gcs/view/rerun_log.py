@@ -15,9 +15,10 @@ Entity paths (every one is written by every run; tests/view reads them back):
 - ``plots/load_error``, ``plots/tension``, ``plots/thrust``, ``plots/tilt``,
   ``plots/telemetry_age`` (one series per vehicle), ``log/phase`` (the run's events)
 
-Rows are buffered and sent as columns (``send_columns``) every ``FLUSH_S`` of the
-run's time: one call per entity per batch instead of one per entity per cycle keeps
-logging a few percent of a lockstep ``fly`` cycle (``bench/view.py``).
+Rows are buffered and sent as columns (``send_columns``) at most every ``FLUSH_S`` of
+the run's time and ``WALL_FLUSH_S`` of wall time: one call per entity per batch instead
+of one per entity per cycle keeps logging a few percent of a lockstep ``fly`` cycle
+(``bench/view.py``).
 """
 
 from __future__ import annotations
@@ -40,10 +41,10 @@ from .scene import (
     body_thrust_vectors,
     geofence_edges,
 )
+from .views import FLUSH_S, WALL_FLUSH_S
 
 TIMELINE = "sim_time"
-FLUSH_S = 0.5  # of the run's time between batches: a live view lags by about this; each
-# send_columns call costs ~0.3 ms whatever its rows, so shorter batches cost more
+
 TRAIL_S = 5.0
 APPLICATION_ID = "cooplift"
 
@@ -66,6 +67,18 @@ def check_target(target: str) -> None:
         raise ViewError(f"--view {target}: folder {path.parent} does not exist")
 
 
+def _eye(spec: SceneSpec) -> rrb.EyeControls3D | None:
+    """A camera on the flight (the reference path), not on the geofence's box, which
+    would fit the view and leave the vehicles specks: from the south-west, above."""
+    path = spec.reference_path
+    if not len(path):
+        return None
+    centre = path.mean(axis=0)
+    reach = max(float(np.ptp(path[:, :2], axis=0).max()) / 2.0, 1.0) + 1.5
+    eye = centre + reach * np.array([-1.6, -1.4, -1.1])  # NED: -z is up
+    return rrb.EyeControls3D(position=eye, look_target=centre, eye_up=[0.0, 0.0, -1.0])
+
+
 def blueprint(spec: SceneSpec) -> rrb.Blueprint:
     """The 3-D scene on the left, the time series stacked on the right, the phase log
     below them."""
@@ -75,7 +88,8 @@ def blueprint(spec: SceneSpec) -> rrb.Blueprint:
               ("telemetry_age", "telemetry age (s)"))]
     return rrb.Blueprint(
         rrb.Vertical(
-            rrb.Horizontal(rrb.Spatial3DView(origin="world", name="flight"),
+            rrb.Horizontal(rrb.Spatial3DView(origin="world", name="flight",
+                                             eye_controls=_eye(spec)),
                            rrb.Vertical(*plots), column_shares=[3, 2]),
             rrb.TextLogView(origin="log", name="phases"), row_shares=[5, 1]),
         collapse_panels=True)
@@ -93,7 +107,7 @@ class RerunView:
             self.rec.spawn(default_blueprint=blueprint(spec))
         else:
             self.rec.save(target, default_blueprint=blueprint(spec))
-        self._buffer = RecordBuffer(spec, FLUSH_S)
+        self._buffer = RecordBuffer(spec, FLUSH_S, WALL_FLUSH_S)
         self._trail: list[SceneBatch] = []
         self.frames = 0
         self.row_offset = 0.0  # run time of the rows' t = 0 (a fly's engagement)
@@ -179,13 +193,16 @@ class RerunView:
     def _log_trails(self, b: SceneBatch) -> None:
         """The last TRAIL_S as one strip per entity, at the batch's last instant."""
         self._trail.append(b)
-        while len(self._trail) > 1 and b.t[-1] - self._trail[0].t[-1] > TRAIL_S:
+        start = b.t[-1] - TRAIL_S
+        while len(self._trail) > 1 and self._trail[0].t[-1] < start:
             self._trail.pop(0)
+        t = np.concatenate([p.t for p in self._trail])
+        keep = t >= start
         self.rec.set_time(TIMELINE, duration=float(b.t[-1]) + self.row_offset)
-        load = np.concatenate([p.x_l for p in self._trail])
+        load = np.concatenate([p.x_l for p in self._trail])[keep]
         self.rec.log("world/load/trail", rr.LineStrips3D([load], colors=[LOAD_RGBA],
                                                          radii=0.008))
-        refs = np.concatenate([p.x_quad_ref for p in self._trail])
+        refs = np.concatenate([p.x_quad_ref for p in self._trail])[keep]
         if np.isnan(refs).all():
             return
         for i in range(self.spec.n):

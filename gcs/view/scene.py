@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gcs.clock import Clock, WallClock
 from gcs.mission.schema import MissionSpec
 from gcs.mission.views import trajectory
 
@@ -176,15 +177,21 @@ class SceneBatch:
 
 
 class RecordBuffer:
-    """Cycle records gathered into a ``SceneBatch`` every ``span_s`` of the run's time:
-    a viewer is fed in batches (one call per entity per batch), a fraction of a second
-    behind the flight."""
+    """Cycle records gathered into a ``SceneBatch``: one is due once ``span_s`` of the
+    run's time *and* ``wall_span_s`` of wall time have passed since the last. A viewer
+    is fed in batches (one call per entity per batch, whose cost hardly depends on its
+    rows), a human's refresh apart: a lockstep run several times faster than real
+    time sends fewer, longer batches instead of more calls."""
 
-    def __init__(self, spec: SceneSpec, span_s: float) -> None:
+    def __init__(self, spec: SceneSpec, span_s: float, wall_span_s: float = 0.0,
+                 clock: Clock | None = None) -> None:
         self.spec = spec
         self.span_s = span_s
+        self.wall_span_s = wall_span_s
+        self.clock = clock or WallClock()
         self._rows: list[object] = []
         self._due: float | None = None
+        self._wall_due = 0.0
 
     def add(self, record: object) -> SceneBatch | None:
         """Keep ``record``; return the batch when one is due."""
@@ -192,8 +199,11 @@ class RecordBuffer:
         t = float(record.t)
         if self._due is None:
             self._due = t + self.span_s
-        elif t >= self._due:
+            self._wall_due = self.clock.now() + self.wall_span_s
+        elif t >= self._due and (self.wall_span_s <= 0.0
+                                 or self.clock.now() >= self._wall_due):
             self._due = t + self.span_s
+            self._wall_due = self.clock.now() + self.wall_span_s
             return self.take()
         return None
 

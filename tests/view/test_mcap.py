@@ -19,10 +19,9 @@ from gcs.view.export import read_events, read_timeseries
 from gcs.view.timeline import engaged_time
 
 SCHEMAS = {"/tf": "foxglove.FrameTransform", "/scene": "foxglove.SceneUpdate",
-           "/scene/static": "foxglove.SceneUpdate", "/load/pose": "foxglove.PoseInFrame",
-           "/vehicles/poses": "foxglove.PosesInFrame", "/metrics": "cooplift.CycleMetrics",
-           "/events": "foxglove.Log"}
-PER_CYCLE = ["/scene", "/load/pose", "/vehicles/poses", "/metrics"]
+           "/scene/static": "foxglove.SceneUpdate", "/poses": "foxglove.PosesInFrame",
+           "/metrics": "cooplift.CycleMetrics", "/events": "foxglove.Log"}
+PER_CYCLE = ["/scene", "/poses", "/metrics"]
 
 
 class JsonDecoderFactory(McapDecoderFactory):

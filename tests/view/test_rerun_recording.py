@@ -56,8 +56,8 @@ def test_every_entity_is_recorded_once_per_cycle(which, request) -> None:
     for entity in PER_CYCLE:
         assert timed[entity] == cycles, entity
     assert set(STATIC) <= static
-    batches = timed["world/load/trail"]
-    assert abs(batches - data[-1, 0] / FLUSH_S) <= 2
+    batches = timed["world/load/trail"]  # at most every FLUSH_S of run time
+    assert 1 <= batches <= data[-1, 0] / FLUSH_S + 2
     for entity in PER_BATCH:
         assert timed[entity] == batches, entity
 
@@ -87,7 +87,7 @@ def test_trails_cover_the_last_seconds(sim_run) -> None:
     t, strips = _column(chunks, "world/load/trail", "LineStrips3D:strips")
     points = np.array(strips[-1][0], dtype=float)
     cycles_per_s = 100
-    assert len(points) <= (TRAIL_S + 2 * FLUSH_S) * cycles_per_s
+    assert len(points) <= TRAIL_S * cycles_per_s + 1
     assert len(points) >= min(t[-1], TRAIL_S) * cycles_per_s * 0.9
 
 
@@ -97,3 +97,17 @@ def test_fly_logs_its_phases(fly_run) -> None:
     assert timed["log/phase"] == len(events)
     _, texts = _column(chunks, "log/phase", "TextLog:text")
     assert any(str(x[0]).startswith("phase") for x in texts)
+
+
+def test_a_trail_keeps_only_its_last_seconds(sim_run, tmp_path, monkeypatch) -> None:
+    """Exported in FLUSH_S batches with a 1 s trail: each strip is the last second."""
+    import gcs.view.rerun_log as rerun_log
+    from gcs.view.export import export_run
+
+    monkeypatch.setattr(rerun_log, "TRAIL_S", 1.0)
+    export_run(sim_run.out, rrd=tmp_path / "trail.rrd")
+    _, _, chunks = _rows(tmp_path / "trail.rrd")
+    t, strips = _column(chunks, "world/load/trail", "LineStrips3D:strips")
+    assert len(t) >= 5
+    for when, strip in zip(t[2:], strips[2:], strict=True):
+        assert len(strip[0]) in (100, 101), when  # 1 s at 100 Hz, both ends included
