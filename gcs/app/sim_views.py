@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from gcs.flatness.frame import tension_ratios
 from gcs.mission.schema import LinkFaultsSpec, MissionSpec
-from gcs.mission.views import hover_cable_directions, trajectory
+from gcs.mission.views import hover_cable_directions, schedule, trajectory
 from sim_bridge.autopilot.rate_loop import RateLoopParams
 from sim_bridge.faults import LinkFaults, faults_per_direction
 from sim_bridge.physics import FreeState, PhysicsParams, QuadrotorParams, SystemState, hover_state
@@ -74,7 +75,12 @@ def initial_state(spec: MissionSpec, params: PhysicsParams | None = None
                           omega=np.zeros((n, 3)), motor_thrust=np.repeat(hover[:, None], 4, 1))
         state.validate(n)
         return state
-    return hover_state(params, start, hover_cable_directions(spec), yaw)
+    # start in the split the controller plans (n > 3 leaves it free: the plant would
+    # otherwise pick its own, and the first cycles would move the load between them)
+    sched = schedule(spec)
+    shares = tension_ratios(sched.beta, sched.cable_azimuths(), sched.min_tension_share)
+    return hover_state(params, start, hover_cable_directions(spec), yaw,
+                       tensions=shares * spec.load.mass * params.gravity)
 
 
 # --- link faults (the embedded bridge's links, for fly) -----------------------------

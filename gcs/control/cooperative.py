@@ -71,7 +71,7 @@ class CooperativeLaw:
         az = np.asarray(sch.cable_azimuths(), dtype=float)
         self.cb, self.sb = np.cos(beta), np.sin(beta)
         self.ca, self.sa = np.cos(az), np.sin(az)
-        self.c = tension_ratios(sch.beta, sch.cable_azimuths())
+        self.c = tension_ratios(sch.beta, sch.cable_azimuths(), sch.min_tension_share)
         self.m_l = float(config.load.mass)
         self.mQ = np.array([v.mass for v in config.vehicles], dtype=float)
         self.l = np.array([v.cable_length for v in config.vehicles], dtype=float)

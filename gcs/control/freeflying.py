@@ -62,7 +62,7 @@ class FreeFlyingLaw:
         if self.with_load:
             self.flat = FlatModel(config.load.mass, tuple(self.mQ),
                                   tuple(v.cable_length for v in config.vehicles), sch.beta,
-                                  sch.cable_azimuths(), config.gravity)
+                                  sch.cable_azimuths(), config.gravity, sch.min_tension_share)
             self.weight_share = config.load.mass * config.gravity / n
             self._ge3 = np.array([0.0, 0.0, config.gravity])
             self._angles = self.flat.angle_arrays()

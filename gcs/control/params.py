@@ -196,6 +196,8 @@ class FlatOutputSchedule:
     None for n <= 2 (n = 2 uses (gamma, gamma + pi)).
     yaw: rad, per vehicle heading reference psi_i at t = 0.
     yaw_rate: rad/s, per vehicle constant heading rate (None: all zero).
+    min_tension_share: each cable's least share of the total tension; for n > 3 the
+    free tensions are the minimum-norm ones that respect it (``tension_ratios``).
     """
 
     beta: tuple[float, ...]
@@ -203,6 +205,7 @@ class FlatOutputSchedule:
     azimuths: tuple[float, ...] | None = None
     yaw: tuple[float, ...] = ()
     yaw_rate: tuple[float, ...] | None = None
+    min_tension_share: float = 0.0  # each cable's least share of the total (n > 3)
 
     def __post_init__(self) -> None:
         beta = _floats("beta", self.beta)

@@ -31,6 +31,7 @@ class FlatModel:
     beta: tuple[float, ...]
     azimuths: tuple[float, ...]
     gravity: float
+    min_tension_share: float = 0.0  # each cable's least share of the total (n > 3)
 
     def __post_init__(self) -> None:
         n = len(self.quad_masses)
@@ -42,7 +43,7 @@ class FlatModel:
         if not self.gravity > 0.0:
             raise ValueError(f"gravity: must be > 0, got {self.gravity!r}")
         # validates the angles (slack or singular distributions raise here)
-        tension_ratios(self.beta, self.azimuths)
+        tension_ratios(self.beta, self.azimuths, self.min_tension_share)
 
     @property
     def n(self) -> int:
@@ -53,7 +54,7 @@ class FlatModel:
         b = np.asarray(self.beta, dtype=float)
         a = np.asarray(self.azimuths, dtype=float)
         return (np.cos(b), np.sin(b), np.cos(a), np.sin(a),
-                tension_ratios(self.beta, self.azimuths))
+                tension_ratios(self.beta, self.azimuths, self.min_tension_share))
 
 
 @dataclass(frozen=True)

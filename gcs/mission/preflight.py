@@ -40,6 +40,7 @@ def flat_model(spec: MissionSpec, believed: bool = False) -> FlatModel:
         beta=tuple(sched.beta),
         azimuths=tuple(sched.cable_azimuths()),
         gravity=spec.simulation.gravity,
+        min_tension_share=sched.min_tension_share,
     )
 
 

@@ -111,6 +111,9 @@ class ScheduleSpec(Section):
     gamma: Angle = 0.0
     # Azimuths of the cables about the total-tension direction (n > 2, paper 5.3).
     azimuth: list[Angle] | None = None
+    # Each cable's least share of the total tension: n > 3 leaves n - 3 tensions free,
+    # chosen as the smallest (minimum norm) that keep every cable at this share or more.
+    min_tension_share: float = Field(default=0.05, ge=0.0, lt=1.0)
 
 
 class CircleSpec(Section):

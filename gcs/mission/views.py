@@ -57,7 +57,8 @@ def schedule(spec: MissionSpec) -> FlatOutputSchedule:
     if spec.n == 1 or s is None:
         return FlatOutputSchedule(beta=(0.0,) * spec.n if spec.n == 1 else (), yaw=yaw)
     az = tuple(s.azimuth) if s.azimuth is not None else None
-    return FlatOutputSchedule(beta=tuple(s.beta), gamma=s.gamma, azimuths=az, yaw=yaw)
+    return FlatOutputSchedule(beta=tuple(s.beta), gamma=s.gamma, azimuths=az, yaw=yaw,
+                              min_tension_share=s.min_tension_share)
 
 
 def max_thrust_n(spec: MissionSpec) -> list[float]:

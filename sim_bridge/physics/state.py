@@ -150,14 +150,29 @@ def ground_state(params: PhysicsParams, x_quads: np.ndarray, yaw: np.ndarray | N
 def equilibrium_tensions(q: np.ndarray, load_weight: float) -> np.ndarray:
     """Cable tensions holding the load at rest: ``sum_i T_i q_i = m_l g e3``.
 
-    Minimum-norm solution; raises ValueError when the cables cannot hold the load
-    with positive tensions (for example one cable that is not vertical).
+    The minimum-norm solution when it keeps every cable taut; otherwise (four cables
+    or more leave the split free) the one that maximises the smallest tension, a
+    linear programme. Raises ValueError when no split keeps every cable taut (for
+    example one cable that is not vertical).
     """
     target = np.array([0.0, 0.0, load_weight])
     T, *_ = np.linalg.lstsq(q.T, target, rcond=None)
-    if np.linalg.norm(q.T @ T - target) > 1e-9 * max(load_weight, 1.0) or np.any(T <= 0.0):
-        raise ValueError("q: these cable directions cannot hold the load at rest with taut cables")
-    return T
+    balanced = np.linalg.norm(q.T @ T - target) <= 1e-9 * max(load_weight, 1.0)
+    if balanced and np.all(T > 0.0):
+        return T
+    if balanced and len(T) > 3:
+        from scipy.optimize import linprog
+
+        n = len(T)
+        # variables (T_1..T_n, s): maximise s subject to q^T T = target, T_i >= s
+        cost = np.zeros(n + 1)
+        cost[-1] = -1.0
+        a_ub = np.hstack([-np.eye(n), np.ones((n, 1))])
+        lp = linprog(cost, A_ub=a_ub, b_ub=np.zeros(n), A_eq=np.hstack([q.T, np.zeros((3, 1))]),
+                     b_eq=target, bounds=[(None, None)] * (n + 1), method="highs")
+        if lp.status == 0 and lp.x[-1] > 0.0:
+            return lp.x[:n]
+    raise ValueError("q: these cable directions cannot hold the load at rest with taut cables")
 
 
 def hover_state(
@@ -165,18 +180,28 @@ def hover_state(
     x_l: np.ndarray,
     q: np.ndarray,
     yaw: np.ndarray | None = None,
+    tensions: np.ndarray | None = None,
 ) -> SystemState:
     """Static equilibrium with the load at ``x_l`` and cables along ``q``.
 
     Each quad's thrust balances its weight plus its cable's pull:
     ``T_Qi r_i = m_i g e3 + T_i q_i`` from (2) at rest; the rotors share it equally.
+    ``tensions``: the split to start in (four cables or more leave it free; checked to
+    hold the load with every cable taut), else ``equilibrium_tensions``.
     """
     n = params.n
     q = np.asarray(q, dtype=float).reshape(n, 3)
     q = q / np.linalg.norm(q, axis=1, keepdims=True)
     yaw = np.zeros(n) if yaw is None else np.asarray(yaw, dtype=float).reshape(n)
     g = params.gravity
-    T = equilibrium_tensions(q, params.load_mass * g)
+    if tensions is None:
+        T = equilibrium_tensions(q, params.load_mass * g)
+    else:
+        T = np.asarray(tensions, dtype=float).reshape(n)
+        weight = params.load_mass * g
+        if (np.linalg.norm(q.T @ T - np.array([0.0, 0.0, weight])) > 1e-9 * max(weight, 1.0)
+                or np.any(T <= 0.0)):
+            raise ValueError("tensions: do not hold the load at rest with taut cables")
     quat = np.empty((n, 4))
     motors = np.empty((n, 4))
     for i, quad in enumerate(params.quads):

@@ -128,3 +128,72 @@ def test_tension_distribution_balances_and_rejects_slack():
         tension_ratios((0.5, 0.5, 0.5), (0.0, 0.3, 0.6))  # all cables on one side
     with pytest.raises(ValueError, match="span"):
         tension_ratios((0.5, 0.5, 0.5), (0.0, np.pi, 0.0))
+
+
+def _by_active_sets(A: np.ndarray, floor: float) -> np.ndarray | None:
+    """The QP's solution by enumerating which ratios sit on the floor (an independent
+    closed form: on each face, the minimum-norm solution of the free ratios; the optimum
+    is the feasible candidate of least norm)."""
+    import itertools
+
+    n = A.shape[1]
+    e1 = np.array([1.0, 0.0, 0.0])
+    best = None
+    for k in range(n + 1):
+        for fixed in itertools.combinations(range(n), k):
+            free = [i for i in range(n) if i not in fixed]
+            c = np.full(n, floor)
+            rhs = e1 - A[:, list(fixed)].sum(axis=1) * floor
+            if free:
+                Af = A[:, free]
+                if np.linalg.matrix_rank(Af) < 3 and len(free) >= 3:
+                    continue
+                sol, *_ = np.linalg.lstsq(Af, rhs, rcond=None)
+                c[free] = sol
+            if not np.allclose(A @ c, e1, atol=1e-9) or np.any(c < floor - 1e-9):
+                continue
+            if best is None or c @ c < best @ best - 1e-12:
+                best = c
+    return best
+
+
+def test_the_constrained_split_is_the_qp_optimum_for_every_feasible_schedule() -> None:
+    """n = 4, random angles: wherever a split with every ratio >= the floor exists, the
+    split is it, at the least norm (checked against the active-set enumeration); where
+    the minimum-norm split already respects the floor it is unchanged. The minimum-norm
+    split alone refused about a quarter of these feasible schedules (a negative ratio)."""
+    from scipy.optimize import linprog
+
+    from gcs.flatness.frame import SingularScheduleError, cable_directions_at_hover
+
+    rng = np.random.default_rng(20261218)
+    floor = 0.02
+    feasible = unchanged = rescued = 0
+    for _ in range(600):
+        b, a = rng.uniform(0.1, 1.4, 4), rng.uniform(0.0, 2 * np.pi, 4)
+        A = cable_directions_at_hover(b, a)
+        exists = linprog(np.zeros(4), A_eq=A, b_eq=[1, 0, 0], bounds=[(floor, None)] * 4,
+                         method="highs").status == 0
+        if not exists:
+            with pytest.raises(SingularScheduleError):
+                tension_ratios(tuple(b), tuple(a), floor)
+            continue
+        feasible += 1
+        c = tension_ratios(tuple(b), tuple(a), floor)
+        np.testing.assert_allclose(A @ c, [1.0, 0.0, 0.0], atol=1e-10)
+        assert np.all(c >= floor - 1e-12)
+        np.testing.assert_allclose(c, _by_active_sets(A, floor), atol=1e-7)
+        min_norm = A.T @ np.linalg.solve(A @ A.T, [1.0, 0.0, 0.0])
+        if np.all(min_norm >= floor):
+            unchanged += 1
+            np.testing.assert_allclose(c, min_norm, atol=1e-12)
+        else:
+            rescued += 1
+    assert feasible > 200 and unchanged > 0 and rescued > 0.1 * feasible
+
+
+def test_a_share_above_what_the_angles_allow_is_refused_in_one_line() -> None:
+    from gcs.flatness.frame import SingularScheduleError
+
+    with pytest.raises(SingularScheduleError, match="schedule.min_tension_share"):
+        tension_ratios((np.pi / 4, np.pi / 4), (), 0.9)  # n = 2: 0.707 each
