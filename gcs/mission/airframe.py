@@ -76,6 +76,9 @@ class AirframeSpec(Section):
     mass: Mass
     inertia: PositiveVec3  # diagonal of the body-FRD inertia, kg m^2
     arm_length: Length
+    # propeller radius, m: a vehicle's footprint is arm_length + rotor_radius (the
+    # separation preflight and monitor; 0: the arms alone)
+    rotor_radius: NonNegativeReal = 0.0
     motor: MotorSpec
     thrust_model: ThrustModelSpec = Field(default_factory=ThrustModelSpec)
     drag_coeff: NonNegativeReal = 0.0  # N s/m, linear airframe drag
@@ -84,6 +87,11 @@ class AirframeSpec(Section):
     # rate loop (identified by a step, tests/mission/test_profiles.py); the ground
     # station's latency compensation uses it.
     rate_response_time_constant_s: Seconds = 0.03
+
+    @property
+    def footprint_radius_m(self) -> float:
+        """Centre to the outer edge of a rotor disc."""
+        return self.arm_length + self.rotor_radius
 
     @property
     def max_thrust_n(self) -> float:

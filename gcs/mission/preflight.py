@@ -93,6 +93,26 @@ def _free_flying_quad(spec: MissionSpec) -> PreflightReport:
                            float(peak_tilt.max()))
 
 
+def separation_violation(spec: MissionSpec) -> str | None:
+    """Two vehicles whose nominal positions bring their rotor discs within the margin.
+    The schedule is constant, so the formation is rigid in the total-tension frame and
+    every pair's distance |l_i q_i - l_j q_j| is the same all along the reference."""
+    if spec.load is None or spec.n < 2:
+        return None
+    q = views.hover_cable_directions(spec)
+    x = -np.array([v.cable_length for v in spec.vehicles])[:, None] * q  # from the load
+    for i in range(spec.n):
+        for j in range(i + 1, spec.n):
+            gap = float(np.linalg.norm(x[i] - x[j]))
+            need = (spec.vehicles[i].airframe.footprint_radius_m
+                    + spec.vehicles[j].airframe.footprint_radius_m
+                    + spec.safety.separation_margin_m)
+            if gap < need:
+                return (f"vehicles {i} and {j}: {gap:.2f} m apart in formation, below the "
+                        f"{need:.2f} m their rotors and safety.separation_margin_m need")
+    return None
+
+
 _UNITS = {"thrust": "N", "tilt": "deg", "tension": "N"}
 _WORD = {"thrust": "above", "tilt": "above", "tension": "below"}
 
@@ -119,6 +139,8 @@ def preflight(spec: MissionSpec) -> PreflightReport:
             unit = _UNITS[v.quantity]
             first = (f"{who}: {v.quantity} {v.value:.2f} {unit} {_WORD[v.quantity]} the limit "
                      f"{v.limit:g} {unit} at t = {v.t:.2f} s")
+    if first is None:
+        first = separation_violation(spec)
     if first is None and spec.safety.geofence is not None:
         fence = spec.safety.geofence
         lo, hi = np.array(fence.min), np.array(fence.max)

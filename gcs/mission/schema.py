@@ -174,6 +174,9 @@ class SafetySpec(Section):
     # Per-vehicle collective thrust limit (N); None: what the rotors can give.
     max_thrust_n: PositiveReal | None = None
     geofence: GeofenceSpec | None = None
+    # Clearance kept between two vehicles' rotor discs (their centres at least the two
+    # footprints plus this apart): checked in preflight and on every cycle.
+    separation_margin_m: NonNegativeReal = 0.1
 
 
 class GustsSpec(Section):

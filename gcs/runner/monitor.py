@@ -20,7 +20,9 @@ if TYPE_CHECKING:
 class SafetyLimits:
     """max_tilt_deg: deg. min_tension_n: N (checked when tensions are measured).
     max_thrust_n: (n,) N per vehicle; saturated longer than saturation_time_s (s)
-    aborts. geofence_min/max: (3,) NED box (None: no fence). max_load_error_m: m."""
+    aborts. geofence_min/max: (3,) NED box (None: no fence). max_load_error_m: m.
+    footprints, separation_margin_m: two vehicles closer than their footprints plus
+    the margin (rotor discs about to touch) abort."""
 
     max_tilt_deg: float
     min_tension_n: float
@@ -29,6 +31,9 @@ class SafetyLimits:
     max_load_error_m: float
     geofence_min: tuple[float, float, float] | None = None
     geofence_max: tuple[float, float, float] | None = None
+    # per vehicle, centre to the edge of its rotor discs (m); () checks no separation
+    footprints: tuple[float, ...] = ()
+    separation_margin_m: float = 0.0
 
 
 GROUND_FENCE_MARGIN_M = 0.5  # below a standing vehicle: estimator noise, a bounce
@@ -41,6 +46,9 @@ class SafetyMonitor:
         fenced = limits.geofence_min is not None and limits.geofence_max is not None
         self._fence_lo = tuple(limits.geofence_min) if fenced else None
         self._fence_hi = tuple(limits.geofence_max) if fenced else None
+        f, margin = limits.footprints, limits.separation_margin_m
+        self._pairs = [(i, j, f[i] + f[j] + margin) for i in range(len(f))
+                       for j in range(i + 1, len(f))]
 
     def admit_ground(self, standing_z: list[float]) -> None:
         """Move the fence's downward limit to take in vehicles standing on the ground.
@@ -77,6 +85,14 @@ class SafetyMonitor:
                             f"at t = {t:.3f} s")
             elif self._saturated_since:
                 self._saturated_since.pop(i, None)
+        if self._pairs:
+            x = m.x_Q.tolist()
+            for i, j, need in self._pairs:
+                a, b = x[i], x[j]
+                gap = math.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2)
+                if gap < need:
+                    return (f"vehicles {i} and {j}: {gap:.2f} m apart, below the {need:.2f} m "
+                            f"their rotors and the margin need, at t = {t:.3f} s")
         d = rec.x_l - rec.x_ld
         err = math.sqrt(float(d @ d))
         if err > lim.max_load_error_m:

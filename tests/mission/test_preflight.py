@@ -62,3 +62,15 @@ def test_geofence_names_the_first_body_out() -> None:
 def test_free_flying_quad_limits() -> None:
     report = preflight(_spec("free-flying-quad", safety={"max_thrust_n": 10.0}))
     assert not report.feasible and "thrust" in report.first_violation
+
+
+def test_a_formation_whose_rotor_discs_would_touch_is_refused() -> None:
+    """three-quad-circle: centres 0.98 m apart; x500 footprints 0.25 + 0.127 m each and
+    a 0.1 m margin need 0.85 m. Narrower cable angles bring them to 0.51 m."""
+    assert preflight(_spec("three-quad-circle")).feasible
+    tight = preflight(_spec("three-quad-circle", schedule={"beta": [0.3, 0.3, 0.3]}))
+    assert not tight.feasible
+    assert tight.first_violation == ("vehicles 0 and 1: 0.51 m apart in formation, below the "
+                                     "0.85 m their rotors and safety.separation_margin_m need")
+    wide_margin = preflight(_spec("three-quad-circle", safety={"separation_margin_m": 0.3}))
+    assert not wide_margin.feasible and "1.05 m" in wide_margin.first_violation

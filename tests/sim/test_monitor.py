@@ -66,3 +66,15 @@ def test_cycle_rotations_match_the_controllers_conversion() -> None:
     assert np.allclose(np.einsum("nij,nkj->nik", R, R), np.eye(3), atol=1e-12)
     level = rotations(np.array([[1.0, 0.0, 0.0, 0.0]]))
     assert tilt_deg(level)[0] == 0.0
+
+
+def test_two_vehicles_closer_than_their_rotors_and_the_margin_abort() -> None:
+    from dataclasses import replace
+
+    limits = replace(LIMITS, footprints=(0.377, 0.377), separation_margin_m=0.1)
+    mon = SafetyMonitor(limits)
+    assert mon.check(*_case()) is None  # 1.40 m apart
+    message = mon.check(*_case(x_quads=((0, -0.4, -3.7), (0, 0.4, -3.7))))
+    assert message == ("vehicles 0 and 1: 0.80 m apart, below the 0.85 m their rotors and "
+                       "the margin need, at t = 1.000 s")
+    assert SafetyMonitor(LIMITS).check(*_case(x_quads=((0, -0.1, -3.7), (0, 0.1, -3.7)))) is None

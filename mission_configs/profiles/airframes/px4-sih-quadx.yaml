@@ -9,6 +9,7 @@ description: PX4 SIH quadx (SITL default), 1.0 kg, 4 x 5 N rotors, 1 N s/m drag
 mass: 1.0
 inertia: [0.025, 0.025, 0.030]
 arm_length: 0.2828427       # m: rotors at (+-0.2, +-0.2), SIH_L_ROLL = SIH_L_PITCH = 0.2
+rotor_radius: 0.1             # m (SIH models no propeller; chosen for a 0.4 m frame)
 motor:
   thrust_max_n: 5.0         # SIH_T_MAX
   thrust_min_n: 0.0

@@ -3,6 +3,7 @@ description: X500-class quad-X, 1.5 kg, 4 x 8 N rotors, quadratic thrust model
 mass: 1.5
 inertia: [0.017, 0.017, 0.030]
 arm_length: 0.25
+rotor_radius: 0.127           # m, 10-inch propellers
 motor:
   thrust_max_n: 8.0
   time_constant_s: 0.025

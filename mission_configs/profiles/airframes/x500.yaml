@@ -4,6 +4,7 @@ description: X500-class quad-X, 1.5 kg, 4 x 8 N rotors
 mass: 1.5                     # kg
 inertia: [0.017, 0.017, 0.030]  # kg m^2, body FRD diagonal (PX4 gz x500 scaled to 1.5 kg)
 arm_length: 0.25              # m, centre to rotor (500 mm diagonal)
+rotor_radius: 0.127           # m, 10-inch propellers
 motor:
   thrust_max_n: 8.0           # N per rotor
   thrust_min_n: 0.0
