@@ -26,6 +26,9 @@ safety:
   min_tension_n: 0.5
   max_thrust_n: 32.0    # N per vehicle, 4 x 8 N
   geofence: {min: [-20.0, -20.0, -20.0], max: [20.0, 20.0, 0.0]}
+  # not checked: the paper's baseline has point-mass vehicles; the cables pull them
+  # inward to 0.50 m apart within 1.6 s, where two real x500 frames would touch
+  separation_margin_m: null
 simulation:
   physics_rate_hz: 1000.0
   control_rate_hz: 100.0

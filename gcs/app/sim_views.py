@@ -71,7 +71,8 @@ def initial_state(spec: MissionSpec, params: PhysicsParams | None = None
         n = spec.n
         quat = np.column_stack([np.cos(yaw / 2), np.zeros(n), np.zeros(n), np.sin(yaw / 2)])
         hover = np.array([q.mass * params.gravity / 4.0 for q in params.quads])
-        state = FreeState(x_quads=np.tile(start, (n, 1)), v_quads=np.zeros((n, 3)), quat=quat,
+        offsets = np.array([v.formation_offset for v in spec.vehicles], dtype=float)
+        state = FreeState(x_quads=start + offsets, v_quads=np.zeros((n, 3)), quat=quat,
                           omega=np.zeros((n, 3)), motor_thrust=np.repeat(hover[:, None], 4, 1))
         state.validate(n)
         return state

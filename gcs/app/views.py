@@ -51,6 +51,7 @@ def safety_limits(spec: MissionSpec) -> SafetyLimits:
         max_load_error_m=spec.monitor.max_load_error_m,
         geofence_min=None if fence is None else tuple(fence.min),
         geofence_max=None if fence is None else tuple(fence.max),
-        footprints=tuple(v.airframe.footprint_radius_m for v in spec.vehicles),
-        separation_margin_m=s.separation_margin_m,
+        footprints=(() if s.separation_margin_m is None else
+                    tuple(v.airframe.footprint_radius_m for v in spec.vehicles)),
+        separation_margin_m=s.separation_margin_m or 0.0,
     )

@@ -74,6 +74,8 @@ class FreeFlyingLaw:
             self._fref = np.zeros((n, 2, 3))
         else:
             self.weight_share = 0.0
+        # without a load each vehicle flies the reference plus its formation offset
+        self._offsets = np.array([v.formation_offset for v in config.vehicles], dtype=float)
         self.analytic = config.r_star_derivative == "analytic"
         self._filter = DirtyDerivative(config.filter_time_constant_s)
         self._f = np.zeros((n, 2, 3))
@@ -109,7 +111,8 @@ class FreeFlyingLaw:
             qd = self._qref[:, 0].copy()
             qjets = self._qref[:, :3].copy()
         else:
-            xQd = np.broadcast_to(X[:4], (n, 4, 3))
+            xQd = np.broadcast_to(X[:4], (n, 4, 3)).copy()
+            xQd[:, 0] += self._offsets
             Td = np.zeros(n)
             qd = np.zeros((n, 3))
             qjets = np.zeros((n, 3, 3))

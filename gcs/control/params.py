@@ -74,6 +74,7 @@ class VehicleModel:
     max_tilt_deg: deg, limit used by the preflight feasibility check.
     inertia_diag: kg m^2 (optional, body FRD diagonal; the rate loop is PX4's, the
     controller does not need it).
+    formation_offset: m, NED: without a load, the vehicle flies the reference plus this.
     """
 
     mass: float
@@ -81,9 +82,15 @@ class VehicleModel:
     max_thrust_n: float
     max_tilt_deg: float = 90.0
     inertia_diag: tuple[float, float, float] | None = None
+    formation_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, NED, no load only
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", _positive("mass", self.mass))
+        object.__setattr__(self, "formation_offset",
+                           _floats("formation_offset", self.formation_offset))
+        if len(self.formation_offset) != 3:
+            raise ValueError(f"formation_offset: expected 3 values, got "
+                             f"{len(self.formation_offset)}")
         if self.cable_length is not None:
             object.__setattr__(self, "cable_length", _positive("cable_length", self.cable_length))
         object.__setattr__(self, "max_thrust_n", _positive("max_thrust_n", self.max_thrust_n))
@@ -198,6 +205,7 @@ class FlatOutputSchedule:
     yaw_rate: rad/s, per vehicle constant heading rate (None: all zero).
     min_tension_share: each cable's least share of the total tension; for n > 3 the
     free tensions are the minimum-norm ones that respect it (``tension_ratios``).
+    cables: False for load-free vehicles (a formation): one zero beta per vehicle.
     """
 
     beta: tuple[float, ...]
@@ -206,6 +214,7 @@ class FlatOutputSchedule:
     yaw: tuple[float, ...] = ()
     yaw_rate: tuple[float, ...] | None = None
     min_tension_share: float = 0.0  # each cable's least share of the total (n > 3)
+    cables: bool = True  # False: load-free vehicles (only yaw is scheduled; beta all 0)
 
     def __post_init__(self) -> None:
         beta = _floats("beta", self.beta)
@@ -214,7 +223,11 @@ class FlatOutputSchedule:
             raise ValueError("beta: need one angle per vehicle")
         object.__setattr__(self, "beta", beta)
         object.__setattr__(self, "gamma", _finite("gamma", self.gamma))
-        if n == 1:
+        if not self.cables:
+            if any(beta) or self.azimuths is not None:
+                raise ValueError("beta, azimuths: load-free vehicles have no cable angles "
+                                 "(beta all 0, no azimuths)")
+        elif n == 1:
             if beta[0] != 0.0:
                 raise ValueError(f"beta[0]: a single cable lies along q_t, must be 0, "
                                  f"got {beta[0]}")
@@ -223,7 +236,7 @@ class FlatOutputSchedule:
                 if not 0.0 < b < math.pi / 2:
                     raise ValueError(f"beta[{i}]: must lie in ]0, pi/2[, got {b}")
         if self.azimuths is None:
-            if n >= 3:
+            if n >= 3 and self.cables:
                 raise ValueError("azimuths: required for 3 or more vehicles (eq. 22)")
         else:
             az = _floats("azimuths", self.azimuths)
@@ -250,8 +263,8 @@ class FlatOutputSchedule:
         """a_i of eq. (22) for every n: n = 1 -> (0,), n = 2 -> (gamma, gamma + pi)."""
         if self.azimuths is not None:
             return self.azimuths
-        if self.n == 1:
-            return (0.0,)
+        if self.n == 1 or not self.cables:
+            return (0.0,) * self.n
         return (self.gamma, self.gamma + math.pi)
 
     def yaw_rates(self) -> tuple[float, ...]:
@@ -317,7 +330,7 @@ class ControllerConfig:
             for i, v in enumerate(vehicles):
                 if v.cable_length is None:
                     raise ValueError(f"vehicles[{i}].cable_length: required with a load")
-        if self.kind in ("single-slung-load", "free-flying-quad") and n != 1:
+        if self.kind == "single-slung-load" and n != 1:
             raise ValueError(f"vehicles: kind {self.kind!r} needs exactly 1, got {n}")
         want = FreeFlyingGains if self.kind in FREE_FLYING_KINDS else \
             CooperativeGains

@@ -63,8 +63,13 @@ def _fence_violation(spec: MissionSpec, t: float, bodies: list[tuple[str, np.nda
 
 
 def _free_flying_quad(spec: MissionSpec) -> PreflightReport:
-    """No load: T r = m (g e3 - a_d) for each vehicle on the reference itself."""
+    """No load: T r = m (g e3 - a_d) for each vehicle on the reference plus its
+    formation offset (the same acceleration for all: the formation is rigid)."""
+    separation = separation_violation(spec)
+    if separation is not None:
+        return PreflightReport(False, separation, "", 0)
     traj = views.trajectory(spec)
+    offsets = [np.array(v.formation_offset, dtype=float) for v in spec.vehicles]
     g = spec.simulation.gravity
     limits = views.max_thrust_n(spec)
     peak_T = np.zeros(spec.n)
@@ -72,7 +77,8 @@ def _free_flying_quad(spec: MissionSpec) -> PreflightReport:
     times = _sample_times(spec)
     for t in times:
         jet = traj.jet(float(t))
-        fence = _fence_violation(spec, float(t), [("vehicle 0", jet[0])])
+        fence = _fence_violation(spec, float(t), [(f"vehicle {i}", jet[0] + offsets[i])
+                                                  for i in range(spec.n)])
         if fence:
             return PreflightReport(False, fence, "", len(times))
         for i, v in enumerate(spec.vehicles):
@@ -95,12 +101,16 @@ def _free_flying_quad(spec: MissionSpec) -> PreflightReport:
 
 def separation_violation(spec: MissionSpec) -> str | None:
     """Two vehicles whose nominal positions bring their rotor discs within the margin.
-    The schedule is constant, so the formation is rigid in the total-tension frame and
-    every pair's distance |l_i q_i - l_j q_j| is the same all along the reference."""
-    if spec.load is None or spec.n < 2:
+    The formation is rigid: with a load the schedule is constant, so every pair's
+    distance |l_i q_i - l_j q_j| is the same all along the reference (in the total-
+    tension frame); without one the vehicles keep their formation offsets."""
+    if spec.n < 2 or spec.safety.separation_margin_m is None:
         return None
-    q = views.hover_cable_directions(spec)
-    x = -np.array([v.cable_length for v in spec.vehicles])[:, None] * q  # from the load
+    if spec.load is None:
+        x = np.array([v.formation_offset for v in spec.vehicles], dtype=float)
+    else:
+        q = views.hover_cable_directions(spec)
+        x = -np.array([v.cable_length for v in spec.vehicles])[:, None] * q  # from the load
     for i in range(spec.n):
         for j in range(i + 1, spec.n):
             gap = float(np.linalg.norm(x[i] - x[j]))

@@ -48,6 +48,9 @@ class VehicleSpec(Section):
     airframe: AirframeSpec
     cable_length: Length  # m, l_i
     yaw: Angle = 0.0  # rad, heading held by the controller (NED, from north)
+    # Without a load: this vehicle's place in the formation, its offset (NED, m) from
+    # the reference (a formation flies x_d(t) + offset_i); must be zero with a load.
+    formation_offset: Vec3 = (0.0, 0.0, 0.0)
 
 
 class GainsSpec(Section):
@@ -175,8 +178,9 @@ class SafetySpec(Section):
     max_thrust_n: PositiveReal | None = None
     geofence: GeofenceSpec | None = None
     # Clearance kept between two vehicles' rotor discs (their centres at least the two
-    # footprints plus this apart): checked in preflight and on every cycle.
-    separation_margin_m: NonNegativeReal = 0.1
+    # footprints plus this apart): checked in preflight and on every cycle; null: not
+    # checked (the paper's point-mass vehicles, the free-flying baseline of Fig. 5).
+    separation_margin_m: NonNegativeReal | None = 0.1
 
 
 class GustsSpec(Section):
@@ -288,17 +292,22 @@ class MissionSpec(Section):
             raise ValueError("controller.r_star_derivative: 'analytic' needs analytic cable "
                              "derivatives; with cable_direction_derivative 'filtered' use "
                              "'filtered' here too")
+        if self.load is not None:
+            for i, v in enumerate(self.vehicles):
+                if any(v.formation_offset):
+                    raise ValueError(f"vehicles[{i}].formation_offset: only without a load "
+                                     "(with one, the cable angles place the vehicles)")
+        if self.initial.ground_start and n > 1:
+            # check, sim and fly agree: the lifecycle takes off one vehicle from the
+            # ground; a formation's take-off is not built yet
+            raise ValueError(f"initial.ground_start: one vehicle only, got {n} (a formation "
+                             "starts airborne)")
         if self.initial.ground_start and self.load is not None:
             raise ValueError("initial.ground_start: only load-free missions start on the ground")
         if self.load is None:
             if kind != "free-flying-quad":
                 raise ValueError(f"load: required by controller.kind {kind!r} "
                                  "(only 'free-flying-quad' flies without a load)")
-            if n != 1:
-                # check, sim and fly must agree: a formation of load-free vehicles (each
-                # with its own offset from the reference) is not built yet
-                raise ValueError(f"controller.kind: 'free-flying-quad' flies 1 vehicle, got "
-                                 f"{n} (formations without a load are not supported yet)")
             return self
         if kind == "free-flying-quad":
             raise ValueError("controller.kind: 'free-flying-quad' flies without a load; "

@@ -54,6 +54,8 @@ def trajectory(spec: MissionSpec) -> Trajectory:
 def schedule(spec: MissionSpec) -> FlatOutputSchedule:
     yaw = tuple(v.yaw for v in spec.vehicles)
     s = spec.schedule
+    if spec.load is None:  # a formation of load-free vehicles: only their headings
+        return FlatOutputSchedule(beta=(0.0,) * spec.n, yaw=yaw, cables=spec.n == 1)
     if spec.n == 1 or s is None:
         return FlatOutputSchedule(beta=(0.0,) * spec.n if spec.n == 1 else (), yaw=yaw)
     az = tuple(s.azimuth) if s.azimuth is not None else None
@@ -89,7 +91,8 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
     vehicles = tuple(
         VehicleModel(mass=v.airframe.mass, cable_length=v.cable_length if spec.load else None,
                      max_thrust_n=limits[i], max_tilt_deg=spec.safety.max_tilt_deg,
-                     inertia_diag=tuple(v.airframe.inertia))
+                     inertia_diag=tuple(v.airframe.inertia),
+                     formation_offset=tuple(v.formation_offset))
         for i, v in enumerate(spec.vehicles)
     )
     if c.kind in FREE_FLYING_KINDS:

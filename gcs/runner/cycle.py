@@ -147,6 +147,9 @@ class ControlCycle:
         self.compensator = compensator
         self.flat_model = flat_model
         self._nominal = NominalReference(flat_model) if flat_model is not None else None
+        config = getattr(controller, "config", None)
+        self._offsets = (np.array([v.formation_offset for v in config.vehicles], dtype=float)
+                         if config is not None else 0.0)
         self.trajectory = trajectory
         self.thrust_models = list(thrust_models)
         self.recorder = recorder
@@ -179,11 +182,14 @@ class ControlCycle:
         # evaluation time, which the latency compensation puts ahead of t)
         if self._nominal is not None:
             x_quad_ref = self._nominal.quad_positions(jet)
-        elif m.x_l is None:
-            x_quad_ref = np.tile(x_ld, (m.n, 1))
+        elif m.x_l is None:  # the trajectory plus each vehicle's formation offset
+            x_quad_ref = x_ld + self._offsets
         else:  # no flat model given: the controller's (at its evaluation time)
             x_quad_ref = np.asarray(out.reference.x_Qd, dtype=float)
-        tracked = m.x_l if m.x_l is not None else m.x_Q[0]
+        if m.x_l is None:  # no load: vehicle 0 and its own reference stand for it
+            tracked, x_ld = m.x_Q[0], x_quad_ref[0]
+        else:
+            tracked = m.x_l
         tensions = m.tensions if m.tensions is not None else np.full(m.n, np.nan)
         lyap = out.lyapunov
         record = fast_frozen(

@@ -45,7 +45,7 @@ class CycleRecord:
 
     t: float
     x_l: np.ndarray  # (3,) load position (or vehicle 0 without a load)
-    x_ld: np.ndarray  # (3,) its reference at t
+    x_ld: np.ndarray  # (3,) its reference at t (vehicle 0's, formation offset included)
     tensions: np.ndarray  # (n,)
     thrust_n: np.ndarray  # (n,)
     thrust_normalized: np.ndarray  # (n,)

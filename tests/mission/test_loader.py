@@ -104,11 +104,6 @@ BAD = {
                                   "airframe: {profile: x500, motor: {thrust_min_n: 9.0}}, cable"),
                          "motor"),
     "binary": ("\x00\x01", "binary.yaml"),
-    # check, sim and fly must agree; fly once failed late with "beta: need one angle"
-    "free-flying-formation": ((ROOT / "mission_configs" / "free-flying-quad.yaml").read_text()
-                              .replace("vehicles:\n", "vehicles:\n  - {name: quad2, airframe: "
-                                       "x500, cable_length: 1.0, yaw: 0.0}\n"),
-                              "'free-flying-quad' flies 1 vehicle, got 2"),
     "derivative-combination": (_replace("  kind: cooperative\n",
                                         "  kind: cooperative\n"
                                         "  cable_direction_derivative: filtered\n"),

@@ -74,3 +74,12 @@ def test_a_formation_whose_rotor_discs_would_touch_is_refused() -> None:
                                      "0.85 m their rotors and safety.separation_margin_m need")
     wide_margin = preflight(_spec("three-quad-circle", safety={"separation_margin_m": 0.3}))
     assert not wide_margin.feasible and "1.05 m" in wide_margin.first_violation
+
+
+def test_a_formation_offset_with_a_load_is_refused_in_one_line() -> None:
+    from gcs.mission import MissionError
+
+    data = load_mission(ROOT / "mission_configs" / "paper-circle.yaml").model_dump()
+    data["vehicles"][1]["formation_offset"] = (0.0, 1.0, 0.0)
+    with pytest.raises(MissionError, match=r"vehicles\[1\].formation_offset: only without a load"):
+        validate_mission(data, "test")
