@@ -110,7 +110,8 @@ def cycle_factory(fv: FlyViews, recorder: Recorder) -> Callable[[object, bool], 
         comp = LatencyCompensator(fv.response) if fv.response is not None else None
         monitor = SafetyMonitor(fv.limits) if recording else None
         return ControlCycle(controller, trajectory, fv.thrust_models,
-                            recorder if recording else None, monitor, comp, fv.flat_model)
+                            recorder if recording else None, monitor, comp, fv.flat_model,
+                            attitude_mode=fv.spec.controller.setpoint_mode == "attitude")
 
     return make
 

@@ -65,7 +65,12 @@ class SimOutcome:
 
 def build_sim_views(spec: Any) -> SimViews:
     """Both views of a mission for an in-process run: the simulator's (physics, rate loops,
-    initial state) and the controller's (controller, trajectory, thrust models, limits)."""
+    initial state) and the controller's (controller, trajectory, thrust models, limits).
+    ValueError (one line) for a mission only ``fly`` can run."""
+    if spec.controller.setpoint_mode == "attitude":
+        raise ValueError("controller.setpoint_mode: 'attitude' is closed by PX4's attitude "
+                         "controller on board: cooplift fly (the in-process plant takes body "
+                         "rates)")
     physics = sim_views.physics_params(spec)
     trajectory = mission_views.trajectory(spec)
     return SimViews(

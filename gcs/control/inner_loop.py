@@ -33,6 +33,41 @@ def thrust_direction(f: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray,
             rsdot[i, m] = (f[i, 1, m] - s * rstar[i, m]) / T
 
 
+def attitude_setpoints(rstar: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    """(n, 4) (w, x, y, z) attitudes R*_i body FRD -> NED whose body z axis is r*_i
+    (r_i = R_i e3 tracks r*_i, eq. (13)) and whose heading is psi_i: x_c = (cos psi,
+    sin psi, 0), y = normalize(r* x x_c), x = y x r*."""
+    n = rstar.shape[0]
+    out = np.empty((n, 4))
+    for i in range(n):
+        z = rstar[i] / np.linalg.norm(rstar[i])
+        xc = np.array([math.cos(psi[i]), math.sin(psi[i]), 0.0])
+        y = np.cross(z, xc)
+        y /= np.linalg.norm(y)
+        x = np.cross(y, z)
+        out[i] = _quat_of(np.column_stack([x, y, z]))
+    return out
+
+
+def _quat_of(R: np.ndarray) -> np.ndarray:
+    """(w, x, y, z) of a rotation matrix (Shepperd's method: the largest pivot)."""
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    if tr > 0.0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        q = [(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
+    elif R[1, 1] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s]
+    else:
+        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
+    q = np.array(q)
+    return q if q[0] >= 0.0 else -q
+
+
 @njit(cache=True)
 def rate_law(R: np.ndarray, rstar: np.ndarray, rsdot: np.ndarray, Tstar: np.ndarray,
              k_Q: float, k_yaw: float, psi0: np.ndarray, psi_rate: np.ndarray, t: float,

@@ -337,12 +337,14 @@ class GroundLink:
         return [p.result for p in pending]  # type: ignore[misc]
 
     # -- setpoints ----------------------------------------------------------------
-    def send_rates_thrust(self, i: int, rates: Sequence[float], thrust: float) -> bool:
+    def send_rates_thrust(self, i: int, rates: Sequence[float], thrust: float,
+                          attitude: Sequence[float] | None = None) -> bool:
         """SET_ATTITUDE_TARGET (type_mask 128): body rates FRD rad/s, normalized thrust
-        in [0, 1] (ValueError outside it: ``ThrustModel.normalized`` clips). False if the
-        vehicle has no known address yet."""
+        in [0, 1] (ValueError outside it: ``ThrustModel.normalized`` clips); with
+        ``attitude`` (w, x, y, z), the quaternion and thrust instead (type_mask 7). False
+        if the vehicle has no known address yet."""
         v = self._vehicle(i)
-        sp = make_rates_thrust(rates, thrust)
+        sp = make_rates_thrust(rates, thrust, attitude)
         now = self.clock.now()
         self._send_timesync(now)
         v.last_setpoint = (now, sp)

@@ -104,6 +104,10 @@ class ControllerSpec(Section):
     cable_direction_derivative: Literal["analytic", "filtered"] = "analytic"
     filter_time_constant_s: Seconds = 0.02
     inner_loop_law: Literal["cascade", "backstepping"] = "cascade"
+    # What the vehicles are sent: body rates + thrust (the inner loop on the ground), or
+    # the attitude R*_i (thrust direction r*_i, heading psi_i) + thrust, closed by PX4's
+    # own attitude controller on board, next to its sensors (fly only).
+    setpoint_mode: Literal["rates", "attitude"] = "rates"
 
 
 class ScheduleSpec(Section):

@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from gcs.control import ControllerState, ControlOutput
+from gcs.control.inner_loop import attitude_setpoints
 from gcs.control.output import fast_frozen
 from gcs.control.state_kernel import rotations_into
 from gcs.flatness import FlatModel, forward
@@ -32,12 +33,14 @@ from .recorder import CycleRecord, Recorder
 @dataclass(frozen=True)
 class Setpoints:
     """Per-vehicle commands: body rates FRD (rad/s), thrust (N and normalized 0..1),
-    and the thrust vectors T_Qi r_Qi (N, NED) for the ideal-thrust plant."""
+    the thrust vectors T_Qi r_Qi (N, NED) for the ideal-thrust plant, and in attitude
+    mode the attitudes R*_i (n, 4) (w, x, y, z) sent instead of the rates."""
 
     body_rates: np.ndarray
     thrust_n: np.ndarray
     thrust_normalized: np.ndarray
     thrust_vectors: np.ndarray
+    attitude: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -139,7 +142,7 @@ class ControlCycle:
                  thrust_models: Sequence[ThrustModel], recorder: Recorder | None = None,
                  monitor: SafetyMonitor | None = None,
                  compensator: LatencyCompensator | None = None,
-                 flat_model: FlatModel | None = None) -> None:
+                 flat_model: FlatModel | None = None, attitude_mode: bool = False) -> None:
         """``flat_model``: the controller's flat model, for logging each vehicle's
         nominal reference at the measurement time (None: the controller's own reference;
         without a load each vehicle's reference is the trajectory itself)."""
@@ -148,6 +151,10 @@ class ControlCycle:
         self.flat_model = flat_model
         self._nominal = NominalReference(flat_model) if flat_model is not None else None
         config = getattr(controller, "config", None)
+        self.attitude_mode = attitude_mode
+        if attitude_mode:  # the heading references psi_i = yaw_i + yaw_rate_i t
+            self._yaw0 = np.asarray(config.schedule.yaw, dtype=float)
+            self._yaw_rate = np.asarray(config.schedule.yaw_rates(), dtype=float)
         self._offsets = (np.array([v.formation_offset for v in config.vehicles], dtype=float)
                          if config is not None else 0.0)
         self.trajectory = trajectory
@@ -171,9 +178,13 @@ class ControlCycle:
         thrust_n = np.asarray(out.thrust_n, dtype=float)
         normalized = np.array([tm.normalized(T) for tm, T in zip(self.thrust_models,
                                                                  thrust_n.tolist(), strict=True)])
+        attitude = (attitude_setpoints(np.asarray(out.r_star, dtype=float),
+                                       self._yaw0 + self._yaw_rate * out.t_eval)
+                    if self.attitude_mode else None)
         sp = fast_frozen(Setpoints, body_rates=np.asarray(out.body_rates, dtype=float),
                          thrust_n=thrust_n, thrust_normalized=normalized,
-                         thrust_vectors=np.asarray(out.thrust_vectors, dtype=float))
+                         thrust_vectors=np.asarray(out.thrust_vectors, dtype=float),
+                         attitude=attitude)
         if self.compensator is not None:
             self.compensator.commanded(sp.body_rates, sp.thrust_n, sp.thrust_vectors, m.t)
         jet = self.trajectory.jet(m.t)

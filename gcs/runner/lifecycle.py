@@ -204,7 +204,9 @@ class FlightRunner:
             return
         sp = res.setpoints
         for i in range(self.plan.n):
-            if self.link.send_rates_thrust(i, sp.body_rates[i], float(sp.thrust_normalized[i])):
+            attitude = None if sp.attitude is None else sp.attitude[i]
+            if self.link.send_rates_thrust(i, sp.body_rates[i], float(sp.thrust_normalized[i]),
+                                           attitude):
                 ticked.add(i)
                 self.setpoints_sent += 1
 
