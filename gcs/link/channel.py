@@ -84,12 +84,13 @@ class Channel:
                     dec.buf = bytearray()
                     dec.buf_index = 0
                     dec.expected_length = mavlink.HEADER_LEN_V1 + 2
+            if self.tlog is not None:  # logged before any is acted on
+                self.tlog.write_frames([m.get_msgbuf() for m in msgs
+                                        if not isinstance(m, mavlink.MAVLink_bad_data)])
             for m in msgs:
                 if isinstance(m, mavlink.MAVLink_bad_data):
                     self.bad_frames += 1
                     continue
-                if self.tlog is not None:
-                    self.tlog.write(m.get_msgbuf())
                 if isinstance(m, mavlink.MAVLink_unknown):
                     # ids outside the common dialect (PX4's EVENT 410 and friends): pymavlink
                     # decodes no header for them (source 0/0), so they are logged, not routed

@@ -2,12 +2,14 @@
 
 Each record is an 8-byte big-endian Unix time in microseconds followed by the raw
 frame (signature included), so ``mavlogdump.py flight.tlog`` reads it back.
-Records are flushed as they are written: a crash loses nothing already seen.
+Records are flushed as they are written, a received datagram's frames together
+before any of them is acted on: a crash loses nothing already seen.
 """
 
 from __future__ import annotations
 
 import struct
+from collections.abc import Sequence
 from pathlib import Path
 from typing import BinaryIO
 
@@ -27,12 +29,17 @@ class TlogWriter:
         self.records = 0
 
     def write(self, frame: bytes) -> None:
-        if self._f is None:
+        self.write_frames((frame,))
+
+    def write_frames(self, frames: Sequence[bytes]) -> None:
+        """The frames of one datagram, stamped with one instant and flushed together
+        (one write call per datagram, not per frame: a lockstep step brings a dozen)."""
+        if self._f is None or not frames:
             return
-        usec = int(self._clock.now() * 1e6)
-        self._f.write(_STAMP.pack(usec) + bytes(frame))
+        stamp = _STAMP.pack(int(self._clock.now() * 1e6))
+        self._f.write(b"".join(stamp + bytes(f) for f in frames))
         self._f.flush()
-        self.records += 1
+        self.records += len(frames)
 
     def close(self) -> None:
         if self._f is not None:
