@@ -66,3 +66,39 @@ def test_a_failing_observer_is_dropped_and_said(tmp_path) -> None:
     engine.observe(broken, 0.01)
     engine.advance_to(100)
     assert "viewer went away" in engine.observer_error
+
+
+def test_cooplift_bridge_view_writes_the_truth_until_stopped(tmp_path) -> None:
+    """The command line: ``cooplift bridge M --view FILE.rrd`` in real time, stopped by
+    SIGTERM after about 2 s, leaves a recording of what it simulated."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from support.ports import free_port_bases
+
+    base, remote, mocap = free_port_bases(3, 4)
+    path = tmp_path / "bridge.rrd"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gcs", "bridge", str(MISSION), "--realtime", "--view", str(path),
+         "--port-base", str(base), "--gcs-port-base", str(remote), "--mocap-port", str(mocap)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        end = time.monotonic() + 120
+        while time.monotonic() < end:  # the endpoints line: the loop runs
+            line = proc.stdout.readline()
+            if "load tracker" in line or not line:
+                break
+        time.sleep(2.0)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    rows = Counter()
+    for chunk in RrdReader(path).stream():
+        if not chunk.is_static:
+            rows[chunk.entity_path.lstrip("/")] += chunk.num_rows
+    assert 1.0 / PERIOD_S <= rows["world/vehicle/0"] <= 4.0 / PERIOD_S  # 1-4 s at 50 Hz
+    assert rows["world/cables"] == rows["world/vehicle/0"]
