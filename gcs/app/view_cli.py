@@ -8,6 +8,7 @@ from pathlib import Path
 
 from gcs.exit_codes import ExitCode
 from gcs.mission import MissionSpec
+from gcs.view.display import ViewError, check_target, output_file_problem
 from gcs.view.views import RunViews, open_views
 
 from .fly_cli import fail
@@ -27,20 +28,13 @@ def add_view_args(p: argparse.ArgumentParser, mcap: bool = True) -> None:
 
 def check_view_args(args: argparse.Namespace) -> str | None:
     """One line naming what is wrong with --view / --mcap, or None."""
-    from gcs.view.rerun_log import ViewError, check_target
-
     if args.view is not None:
         try:
             check_target(args.view)
         except ViewError as exc:
             return str(exc)
     mcap = getattr(args, "mcap", None)
-    if mcap is not None:
-        if args.mcap.suffix != ".mcap":
-            return f"--mcap {args.mcap}: the file must end in .mcap"
-        if not args.mcap.parent.exists():
-            return f"--mcap {args.mcap}: folder {args.mcap.parent} does not exist"
-    return None
+    return None if mcap is None else output_file_problem("--mcap", mcap, ".mcap")
 
 
 def open_run_views(args: argparse.Namespace, spec: MissionSpec, out: Path) -> RunViews:

@@ -23,14 +23,13 @@ of one per entity per cycle keeps logging a few percent of a lockstep ``fly`` cy
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .display import has_display
+from .display import check_target
 from .scene import (
     GEOFENCE_RGBA,
     LOAD_RGBA,
@@ -47,24 +46,6 @@ TIMELINE = "sim_time"
 
 TRAIL_S = 5.0
 APPLICATION_ID = "cooplift"
-
-
-class ViewError(ValueError):
-    """A view that cannot be opened (no display for a live viewer, a bad path)."""
-
-
-def check_target(target: str) -> None:
-    """``""``: the live viewer (needs a display); else an .rrd file to write."""
-    if target == "":
-        if not has_display():
-            raise ViewError("--view: no display here to open the viewer on; give a file "
-                            "instead (--view FLIGHT.rrd, then `rerun FLIGHT.rrd`)")
-        return
-    path = Path(target)
-    if path.suffix != ".rrd":
-        raise ViewError(f"--view {target}: a recording file must end in .rrd")
-    if not path.parent.exists() and str(path.parent) not in ("", "."):
-        raise ViewError(f"--view {target}: folder {path.parent} does not exist")
 
 
 def _eye(spec: SceneSpec) -> rrb.EyeControls3D | None:

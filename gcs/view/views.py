@@ -107,7 +107,7 @@ class RunViews:
 def open_views(spec: MissionSpec, *, view: str | None, mcap: Path | None,
                run_name: str, tlog: Path | None = None) -> RunViews:
     """``view``: None (no Rerun), ``""`` (spawn the viewer) or an .rrd path.
-    Raises ``gcs.view.rerun_log.ViewError`` (one line) when a view cannot open."""
+    Raises ``gcs.view.display.ViewError`` (one line) when a view cannot open."""
     views = RunViews(tlog=tlog)
     if view is None and mcap is None:
         return views

@@ -69,3 +69,22 @@ def test_export_keeps_the_rows_of_a_killed_run(capsys, tmp_path, sim_run):
     assert main(["export", str(cut), "--mcap"]) == 0
     complete = len(text[: len(text) // 2].splitlines()) - 2  # header and the torn row
     assert f"{complete} cycles" in capsys.readouterr().out
+
+
+def test_a_run_without_views_loads_neither_rerun_nor_foxglove(tmp_path) -> None:
+    """The flags are checked without the viewers' libraries (half a second of imports
+    every ``sim`` and ``fly`` would otherwise pay)."""
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom gcs.app.cli import main\n"
+            f"rc = main(['sim', {str(MISSION)!r}, '--duration', '0.1', '--out', "
+            f"{str(tmp_path / 'r')!r}, '--quiet', '--no-plots', '--mcap', "
+            f"{str(tmp_path / 'no-such-folder' / 'f.mcap')!r}])\n"
+            "rc2 = main(['sim', " + repr(str(MISSION)) + ", '--duration', '0.1', '--out', "
+            + repr(str(tmp_path / 'r')) + ", '--quiet', '--no-plots'])\n"
+            "print(rc, rc2, sorted(m for m in sys.modules "
+            "if m.split('.')[0] in ('rerun', 'foxglove')))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.stdout.strip() == "2 0 []", out.stdout + out.stderr
