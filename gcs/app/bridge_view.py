@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from gcs.mission import MissionSpec
+from gcs.runner.cycle import rotations, tilt_deg
 from gcs.view.rerun_log import RerunView
 from gcs.view.scene import SceneSpec
 
@@ -41,8 +42,6 @@ def truth_record(engine: object) -> TruthRecord:
     plant = engine.plant
     x_quads, _, quat, _, x_l, _ = plant.snapshot()
     n = plant.n
-    x, y = quat[:, 1], quat[:, 2]
-    cos_tilt = np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0)  # R_33: body z vs down
     unknown = np.full(3, math.nan)
     return TruthRecord(
         t=engine.now, x_l=x_l if x_l is not None else x_quads[0], x_ld=unknown,
@@ -50,7 +49,7 @@ def truth_record(engine: object) -> TruthRecord:
         thrust_n=np.asarray(plant.state.motor_thrust, dtype=float).sum(axis=1),
         tensions=(np.array(plant.tensions, dtype=float) if plant.physics.has_load
                   else np.full(n, math.nan)),
-        tilt_deg=np.degrees(np.arccos(cos_tilt)))
+        tilt_deg=tilt_deg(rotations(quat)))  # as the ground station's records
 
 
 def attach_view(bridge: object, spec: MissionSpec, target: str) -> RerunView:

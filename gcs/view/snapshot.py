@@ -17,6 +17,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from gcs.control.state import quat_to_rotation  # noqa: E402
+
 from .scene import (  # noqa: E402
     GEOFENCE_RGBA,
     LOAD_RGBA,
@@ -42,13 +44,6 @@ def _up(p: np.ndarray) -> np.ndarray:
     return q
 
 
-def _rotation(q_xyzw: np.ndarray) -> np.ndarray:
-    x, y, z, w = q_xyzw
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-
-
 def render_snapshot(batch: SceneBatch, spec: SceneSpec, path: Path, title: str,
                     row: int = -1) -> Path:
     """The scene at ``batch``'s row ``row`` (default: the last), written to ``path``."""
@@ -69,9 +64,10 @@ def render_snapshot(batch: SceneBatch, spec: SceneSpec, path: Path, title: str,
         for i in range(spec.n):
             seg = _up(np.array([batch.x_quad[k, i], batch.x_l[k]]))
             ax.plot(*seg.T, color=_rgb(batch.cable_rgba[k, i]), lw=2.2)
+    rotations = quat_to_rotation(batch.quat_xyzw[k][:, [3, 0, 1, 2]])  # (w, x, y, z)
     for i in range(spec.n):
         color = _rgb(spec.vehicle_rgba(i))
-        R = _rotation(batch.quat_xyzw[k, i])
+        R = rotations[i]
         centre = batch.x_quad[k, i]
         a = spec.arm_length[i]
         for arm in (np.array([a, a, 0.0]), np.array([a, -a, 0.0])):  # the X of the rotors
