@@ -18,6 +18,7 @@ from gcs.mission import MissionSpec
 from gcs.runner.cycle import rotations, tilt_deg
 from gcs.view.rerun_log import RerunView
 from gcs.view.scene import SceneSpec
+from gcs.view.views import RunViews
 
 PERIOD_S = 0.02  # 50 Hz of simulated time
 
@@ -52,10 +53,10 @@ def truth_record(engine: object) -> TruthRecord:
         tilt_deg=tilt_deg(rotations(quat)))  # as the ground station's records
 
 
-def attach_view(bridge: object, spec: MissionSpec, target: str) -> RerunView:
+def attach_view(bridge: object, spec: MissionSpec, target: str) -> RunViews:
     """Open the view (``""``: the viewer; else an .rrd path) and feed it from the
-    bridge's loop; close it after the bridge stopped."""
+    bridge's loop, batched as a run's views are; close it after the bridge stopped."""
     scene = replace(SceneSpec.of_mission(spec), reference_path=np.empty((0, 3)))
-    view = RerunView(scene, target, f"{spec.name}-bridge")
-    bridge.engine.observe(lambda engine: view.record(truth_record(engine)), PERIOD_S)
-    return view
+    views = RunViews.started(scene, [RerunView(scene, target, f"{spec.name}-bridge")])
+    bridge.engine.observe(lambda engine: views.record(truth_record(engine)), PERIOD_S)
+    return views

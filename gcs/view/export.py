@@ -117,7 +117,8 @@ def export_run(run_dir: Path, *, mcap: Path | None = None, rrd: Path | None = No
         finally:
             log.close()
     if rrd is not None:
-        from .rerun_log import FLUSH_S, RerunView
+        from .rerun_log import RerunView
+        from .views import FLUSH_S
 
         view = RerunView(scene, str(rrd), run_dir.name)
         view.row_offset = engaged or 0.0

@@ -15,10 +15,10 @@ Entity paths (every one is written by every run; tests/view reads them back):
 - ``plots/load_error``, ``plots/tension``, ``plots/thrust``, ``plots/tilt``,
   ``plots/telemetry_age`` (one series per vehicle), ``log/phase`` (the run's events)
 
-Rows are buffered and sent as columns (``send_columns``) at most every ``FLUSH_S`` of
-the run's time and ``WALL_FLUSH_S`` of wall time: one call per entity per batch instead
-of one per entity per cycle keeps logging a few percent of a lockstep ``fly`` cycle
-(``bench/view.py``).
+Rows come in batches (``gcs.view.views``: at most every ``FLUSH_S`` of the run's time
+and ``WALL_FLUSH_S`` of wall time) and go out as columns (``send_columns``): one call
+per entity per batch instead of one per entity per cycle keeps logging a few percent
+of a lockstep ``fly`` cycle (``bench/view.py``).
 """
 
 from __future__ import annotations
@@ -34,13 +34,11 @@ from .scene import (
     GEOFENCE_RGBA,
     LOAD_RGBA,
     REFERENCE_RGBA,
-    RecordBuffer,
     SceneBatch,
     SceneSpec,
     body_thrust_vectors,
     geofence_edges,
 )
-from .views import FLUSH_S, WALL_FLUSH_S
 
 TIMELINE = "sim_time"
 
@@ -77,7 +75,8 @@ def blueprint(spec: SceneSpec) -> rrb.Blueprint:
 
 
 class RerunView:
-    """``record(CycleRecord)`` each cycle, ``event(dict)`` for each event, ``close()``."""
+    """``log_batch(SceneBatch)`` (from ``gcs.view.views.RunViews`` or an export),
+    ``event(dict)`` for each event, ``close()``."""
 
     def __init__(self, spec: SceneSpec, target: str, run_name: str) -> None:
         """``target``: ``""`` spawns the viewer, otherwise an .rrd path to write."""
@@ -88,7 +87,6 @@ class RerunView:
             self.rec.spawn(default_blueprint=blueprint(spec))
         else:
             self.rec.save(target, default_blueprint=blueprint(spec))
-        self._buffer = RecordBuffer(spec, FLUSH_S, WALL_FLUSH_S)
         self._trail: list[SceneBatch] = []
         self.frames = 0
         self.row_offset = 0.0  # run time of the rows' t = 0 (a fly's engagement)
@@ -125,22 +123,12 @@ class RerunView:
             rec.log(f"plots/{name}", rr.SeriesLines(names=names, colors=colors), static=True)
 
     # ------------------------------------------------------------------ per cycle
-    def record(self, record: Any) -> None:
-        batch = self._buffer.add(record)
-        if batch is not None:
-            self.log_batch(batch)
-
     def event(self, event: dict[str, Any]) -> None:
         fields = " ".join(f"{k}={v}" for k, v in event.items() if k not in ("t", "event"))
         self.rec.set_time(TIMELINE, duration=float(event["t"]))
         level = "ERROR" if event["event"] in ("abort", "monitor_trip") else "INFO"
         self.rec.log("log/phase", rr.TextLog(f"{event['event']} {fields}".strip(),
                                              level=level))
-
-    def flush(self) -> None:
-        batch = self._buffer.take()
-        if batch is not None:
-            self.log_batch(batch)
 
     def log_batch(self, b: SceneBatch) -> None:
         """One ``send_columns`` per entity for the batch's rows."""
@@ -192,6 +180,5 @@ class RerunView:
                                          radii=0.005))
 
     def close(self) -> None:
-        self.flush()
         self.rec.flush()
         self.rec.disconnect()

@@ -40,6 +40,12 @@ class RunViews:
     _queue: queue.Queue | None = None
     _worker: threading.Thread | None = None
 
+    @staticmethod
+    def started(scene: SceneSpec, sinks: list[Any], tlog: Path | None = None) -> RunViews:
+        """The views of one scene, batched (``FLUSH_S``, ``WALL_FLUSH_S``), running."""
+        return RunViews(sinks=sinks, tlog=tlog,
+                        buffer=RecordBuffer(scene, FLUSH_S, WALL_FLUSH_S)).start()
+
     def start(self) -> RunViews:
         self._queue = queue.Queue()
         self._worker = threading.Thread(target=self._work, name="views", daemon=True)
@@ -108,17 +114,16 @@ def open_views(spec: MissionSpec, *, view: str | None, mcap: Path | None,
                run_name: str, tlog: Path | None = None) -> RunViews:
     """``view``: None (no Rerun), ``""`` (spawn the viewer) or an .rrd path.
     Raises ``gcs.view.display.ViewError`` (one line) when a view cannot open."""
-    views = RunViews(tlog=tlog)
     if view is None and mcap is None:
-        return views
+        return RunViews(tlog=tlog)
     scene = SceneSpec.of_mission(spec)
+    sinks: list[Any] = []
     if view is not None:
         from .rerun_log import RerunView
 
-        views.sinks.append(RerunView(scene, view, run_name))
+        sinks.append(RerunView(scene, view, run_name))
     if mcap is not None:
         from .mcap_log import McapLog
 
-        views.sinks.append(McapLog(scene, mcap))
-    views.buffer = RecordBuffer(scene, FLUSH_S, WALL_FLUSH_S)
-    return views.start()
+        sinks.append(McapLog(scene, mcap))
+    return RunViews.started(scene, sinks, tlog)

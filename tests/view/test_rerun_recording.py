@@ -9,7 +9,8 @@ import pytest
 from rerun.chunk import RrdReader
 
 from gcs.view.export import read_timeseries
-from gcs.view.rerun_log import FLUSH_S, TRAIL_S
+from gcs.view.rerun_log import TRAIL_S
+from gcs.view.views import FLUSH_S
 
 PER_CYCLE = ["world/vehicle/0", "world/vehicle/1", "world/vehicle/0/thrust",
              "world/vehicle/1/thrust", "world/cables", "world/load", "world/load/target",
