@@ -147,6 +147,12 @@ def ground_state(params: PhysicsParams, x_quads: np.ndarray, yaw: np.ndarray | N
     return state
 
 
+def _balances(q: np.ndarray, T: np.ndarray, load_weight: float) -> bool:
+    """Whether tensions ``T`` along ``q`` hold the load's weight: sum_i T_i q_i = m_l g e3."""
+    residual = q.T @ T - np.array([0.0, 0.0, load_weight])
+    return bool(np.linalg.norm(residual) <= 1e-9 * max(load_weight, 1.0))
+
+
 def equilibrium_tensions(q: np.ndarray, load_weight: float) -> np.ndarray:
     """Cable tensions holding the load at rest: ``sum_i T_i q_i = m_l g e3``.
 
@@ -157,7 +163,7 @@ def equilibrium_tensions(q: np.ndarray, load_weight: float) -> np.ndarray:
     """
     target = np.array([0.0, 0.0, load_weight])
     T, *_ = np.linalg.lstsq(q.T, target, rcond=None)
-    balanced = np.linalg.norm(q.T @ T - target) <= 1e-9 * max(load_weight, 1.0)
+    balanced = _balances(q, T, load_weight)
     if balanced and np.all(T > 0.0):
         return T
     if balanced and len(T) > 3:
@@ -198,9 +204,7 @@ def hover_state(
         T = equilibrium_tensions(q, params.load_mass * g)
     else:
         T = np.asarray(tensions, dtype=float).reshape(n)
-        weight = params.load_mass * g
-        if (np.linalg.norm(q.T @ T - np.array([0.0, 0.0, weight])) > 1e-9 * max(weight, 1.0)
-                or np.any(T <= 0.0)):
+        if not _balances(q, T, params.load_mass * g) or np.any(T <= 0.0):
             raise ValueError("tensions: do not hold the load at rest with taut cables")
     quat = np.empty((n, 4))
     motors = np.empty((n, 4))
