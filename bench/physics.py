@@ -32,7 +32,7 @@ def make_system(n: int) -> tuple[PhysicsParams, object]:
         b = np.pi / 4
         q = np.column_stack([np.sin(b) * np.cos(az), np.sin(b) * np.sin(az),
                              np.full(n, np.cos(b))])
-    return params, hover_state(params, np.zeros(3), q)
+    return params, hover_state(params, np.array([0.0, 0.0, -10.0]), q)  # in the air, taut
 
 
 def numpy_rk4_seconds(params: PhysicsParams, state, steps: int) -> float:

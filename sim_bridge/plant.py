@@ -20,13 +20,14 @@ from numba import njit
 
 from .autopilot.rate_loop import RateLoopParams, rate_loop_step
 from .physics import CoupledSimulator, FreeState, PhysicsParams, SystemState
+from .physics.hybrid import quad_kinematics
 from .physics.kernel import (
     LOAD_WIDTH,
     OFF_DQ,
     OFF_F,
     OFF_OMEGA,
-    OFF_Q,
     OFF_QUAT,
+    OFF_TAUT,
     QUAD_WIDTH,
     evaluate,
     rk4_step,
@@ -44,7 +45,8 @@ def _advance(s, scal, qp, dt, has_load, tensions, modes, rows, mem, rate_sp, thr
     motor_cmd = np.zeros((n, 4))
     work = np.empty((7, s.shape[0]))
     omega = np.empty(3)
-    for k in range(steps):
+    changes = 0
+    for _ in range(steps):
         for i in range(n):
             if modes[i] == MODE_RATES:
                 b = LOAD_WIDTH + QUAD_WIDTH * i + OFF_OMEGA
@@ -58,35 +60,26 @@ def _advance(s, scal, qp, dt, has_load, tensions, modes, rows, mem, rate_sp, thr
             else:
                 for m in range(4):
                     motor_cmd[i, m] = 0.0
-        slack = rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work)
-        if slack >= 0:
-            return k, slack
-    return steps, -1
+        changes += rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work)
+    return changes
 
 
 @njit(cache=True)
 def _snapshot(s, n, has_load, lengths):
     """Copies of (x_quads, v_quads, quat, omega, x_l, v_l) from the flat state vector;
-    with a load x_Qi = x_l - l_i q_i (eq. 1), as ``SystemState.quad_positions``."""
+    a quad on a taut cable at x_Qi = x_l - l_i q_i (eq. 1), as ``SystemState.quad_positions``."""
     xq = np.empty((n, 3))
     vq = np.empty((n, 3))
+    quad_kinematics(s, n, has_load, lengths, xq, vq)
     quat = np.empty((n, 4))
     omega = np.empty((n, 3))
-    xl = s[0:3].copy()
-    vl = s[3:6].copy()
     for i in range(n):
         b = LOAD_WIDTH + QUAD_WIDTH * i
         for m in range(3):
-            if has_load:
-                xq[i, m] = xl[m] - lengths[i] * s[b + OFF_Q + m]
-                vq[i, m] = vl[m] - lengths[i] * s[b + OFF_DQ + m]
-            else:
-                xq[i, m] = s[b + OFF_Q + m]
-                vq[i, m] = s[b + OFF_DQ + m]
             omega[i, m] = s[b + OFF_OMEGA + m]
         for m in range(4):
             quat[i, m] = s[b + OFF_QUAT + m]
-    return xq, vq, quat, omega, xl, vl
+    return xq, vq, quat, omega, s[0:3].copy(), s[3:6].copy()
 
 
 @njit(cache=True)
@@ -264,17 +257,16 @@ class Plant:
 
     # --- time -----------------------------------------------------------------------
     def advance(self, steps: int = 1) -> None:
-        """Advance ``steps`` physics steps; raises SlackCableError / NonFiniteStateError."""
+        """Advance ``steps`` physics steps; raises NonFiniteStateError."""
         sim = self.sim
         if self._gusts is not None:  # held over this advance (a control step, typically)
             sim._scal[S_WIND] = self.physics.wind_velocity + self._gusts.advance(
                 steps * self.physics.dt)
         before = sim._s.copy()
-        taken, slack = _advance(sim._s, sim._scal, sim._qp, self.physics.dt,
-                                self.physics.has_load, sim._tensions, self._modes, self._rows,
-                                self._mem, self._rate_sp, self._thrust_sp, self._integrate,
-                                self._direct, steps)
-        sim._finish_advance(before, taken, slack, steps)
+        changes = _advance(sim._s, sim._scal, sim._qp, self.physics.dt, self.physics.has_load,
+                           sim._tensions, self._modes, self._rows, self._mem, self._rate_sp,
+                           self._thrust_sp, self._integrate, self._direct, steps)
+        sim._finish_advance(before, changes, steps)
 
     # --- outputs --------------------------------------------------------------------
     @property
@@ -319,12 +311,14 @@ class Plant:
         tensions = np.empty(self.n)
         cmd = np.array(self.state.motor_thrust)  # rotors hold their thrust this instant
         evaluate(sim._s, cmd, sim._scal, sim._qp, self.physics.has_load, out, tensions,
-                 np.empty((self.n, 3)))
+                 np.empty((self.n + 1, 3)))
         blocks = out[LOAD_WIDTH:].reshape(self.n, QUAD_WIDTH)
+        free = blocks[:, OFF_DQ:OFF_DQ + 3].copy()  # a free body's own acceleration
         if not self.physics.has_load:
-            return blocks[:, 3:6].copy()
+            return free
         L = self.physics.cable_lengths[:, None]
-        return out[3:6][None, :] - L * blocks[:, 3:6]
+        taut = sim._s[LOAD_WIDTH + OFF_TAUT::QUAD_WIDTH][:, None] > 0.5
+        return np.where(taut, out[3:6][None, :] - L * free, free)
 
     def _pack(self, i: int) -> np.ndarray:
         quad = self.physics.quads[i]

@@ -99,7 +99,7 @@ def warm_controller(make_cycle: Callable[[], ControlCycle], trajectory: Any, fla
 def warm_plant(physics: Any, rate_loops: Sequence[Any], initial_state: Any,
                ideal_thrust: bool = False) -> None:
     """Step a throw-away plant through every entry the simulator and the bridge call."""
-    from sim_bridge.physics import NonFiniteStateError, SlackCableError
+    from sim_bridge.physics import NonFiniteStateError
     from sim_bridge.plant import Plant
 
     plant = Plant(physics, list(rate_loops), copy.deepcopy(initial_state))
@@ -116,7 +116,7 @@ def warm_plant(physics: Any, rate_loops: Sequence[Any], initial_state: Any,
             plant.advance(1)
             plant.snapshot()
         plant.accelerations()
-    except (SlackCableError, NonFiniteStateError):
+    except NonFiniteStateError:
         pass  # a throw-away state: what mattered was compiling on the way
 
 

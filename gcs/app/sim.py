@@ -17,7 +17,7 @@ from gcs.control.output import fast_frozen
 from gcs.link.snapshot import Measurements
 from gcs.runner.cycle import ControlCycle, Setpoints
 from gcs.runner.interrupts import CtrlC
-from sim_bridge.physics import NonFiniteStateError, SlackCableError
+from sim_bridge.physics import NonFiniteStateError
 
 
 @dataclass(frozen=True)
@@ -72,8 +72,6 @@ def _one_cycle(plant: object, cycle: ControlCycle, ideal_thrust: bool, steps: in
     apply(plant, result.setpoints, ideal_thrust)
     try:
         plant.advance(steps)
-    except SlackCableError as exc:
-        return str(exc)
     except NonFiniteStateError as exc:
         return f"simulation diverged: {exc}"
     return None
@@ -81,7 +79,7 @@ def _one_cycle(plant: object, cycle: ControlCycle, ideal_thrust: bool, steps: in
 
 def run_closed_loop(plant: object, cycle: ControlCycle, settings: LoopSettings, clock: Clock,
                     progress: Callable[[float], None] | None = None) -> SimResult:
-    """Run until ``duration_s`` or an abort (slack cable, a broken limit, Ctrl-C)."""
+    """Run until ``duration_s`` or an abort (a broken limit, a slack cable, divergence, Ctrl-C)."""
     dt = plant.physics.dt
     steps = int(round(1.0 / (settings.control_rate_hz * dt)))
     if steps < 1 or abs(steps * dt * settings.control_rate_hz - 1.0) > 1e-9:

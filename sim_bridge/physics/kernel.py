@@ -1,14 +1,12 @@
 """Compiled core of the plant: the reduced model (3) of the paper plus rigid-body
-attitude and motor lag, integrated with RK4 on a flat state vector.
+attitude and motor lag, integrated with RK4 on a flat state vector, with the hybrid
+cable and ground-contact events of ``hybrid`` between steps.
 
 Why hand-written scalar code under Numba: the plant is a few dozen flops per body
 and per step; NumPy's per-call overhead (about 1 us an operation) would cap the
 1 kHz simulator far below the 200x real-time target, and no maintained library
 integrates a cable-constrained multibody on S^2 x SO(3) (bench/physics.py has the
-measurements).
-
-State layout (``state_width(n)`` floats): ``x_l(3) v_l(3)`` then per quadrotor
-``q(3) dq(3) quat(4: w x y z, body FRD -> NED) omega(3, body FRD) f(4, motor N)``.
+measurements). The state layout is in ``layout``.
 """
 
 from __future__ import annotations
@@ -16,6 +14,21 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .hybrid import after_step, before_step
+from .layout import (
+    AIRBORNE,
+    LOAD_WIDTH,
+    OFF_CONTACT,
+    OFF_DQ,
+    OFF_F,
+    OFF_OMEGA,
+    OFF_Q,
+    OFF_QUAT,
+    OFF_TAUT,
+    QUAD_WIDTH,
+    RESTING,
+    state_width,
+)
 from .params import (
     Q_ALLOC,
     Q_CABLE,
@@ -27,21 +40,18 @@ from .params import (
     Q_MASS,
     Q_MOTOR_TAU,
     S_GRAVITY,
+    S_GROUND,
+    S_GROUND_FRICTION,
     S_LOAD_DRAG,
     S_LOAD_MASS,
 )
 
-LOAD_WIDTH = 6
-QUAD_WIDTH = 17
-OFF_Q, OFF_DQ, OFF_QUAT, OFF_OMEGA, OFF_F = 0, 3, 6, 10, 13
+__all__ = ["LOAD_WIDTH", "OFF_DQ", "OFF_F", "OFF_OMEGA", "OFF_Q", "OFF_QUAT", "OFF_TAUT",
+           "QUAD_WIDTH", "advance", "evaluate", "rk4_step", "scratch", "state_width"]
 
 _J0, _JINV0, _A0 = Q_J.start, Q_JINV.start, Q_ALLOC.start
 _FMIN0, _FMAX0 = Q_FMIN.start, Q_FMAX.start
 _W0 = 3  # wind offset in the scalar block
-
-
-def state_width(n: int) -> int:
-    return LOAD_WIDTH + QUAD_WIDTH * n
 
 
 def scratch(n: int) -> np.ndarray:
@@ -50,24 +60,46 @@ def scratch(n: int) -> np.ndarray:
 
 
 @njit(cache=True)
-def reduced_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, a_l, ddq, T):
-    """Reduced model (3) generalised to arbitrary external forces.
+def _solve3(a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2, x):
+    """x = A^-1 b for a general 3 x 3 system, by Cramer's rule (into ``x``)."""
+    c00 = a11 * a22 - a12 * a21
+    c01 = a12 * a20 - a10 * a22
+    c02 = a10 * a21 - a11 * a20
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    x[0] = (b0 * c00 + b1 * (a02 * a21 - a01 * a22) + b2 * (a01 * a12 - a02 * a11)) / det
+    x[1] = (b0 * c01 + b1 * (a00 * a22 - a02 * a20) + b2 * (a02 * a10 - a00 * a12)) / det
+    x[2] = (b0 * c02 + b1 * (a01 * a20 - a00 * a21) + b2 * (a00 * a11 - a01 * a10)) / det
+
+
+@njit(cache=True, inline="always")
+def cable_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, taut, contact, mu, v_l0, v_l1,
+                        a_l, ddq, T):
+    """Reduced model (3) over the taut cables, with the load free or on the ground.
 
     With ``F_i`` the non-cable force on quad i (thrust ``-T_Qi r_i``, weight, drag)
     and ``F_l`` that on the load, the taut constraint ``x_Qi = x_l - l_i q_i`` (1)
-    gives ``M_q a_l = F_l + sum_i (q_i.F_i - m_i l_i |dq_i|^2) q_i`` with
-    ``M_q = m_l I + sum_i m_i q_i q_i^T``; for thrust plus gravity this is exactly
-    (3)'s ``M_q (a_l - g e3) = -sum_i alpha_i q_i``. The tension follows from quad
-    i's equation along its cable, ``T_i = m_i (q_i.a_l + l_i |dq_i|^2) - q_i.F_i``,
-    and ``q_i'' = (a_l - a_i)/l_i`` with ``a_i = (F_i + T_i q_i)/m_i``.
+    gives ``M_q a_l = F_l + sum_i (q_i.F_i - m_i l_i |dq_i|^2) q_i + C`` with
+    ``M_q = m_l I + sum_i m_i q_i q_i^T`` (sums over taut cables); for thrust plus
+    gravity and no contact (C = 0) this is exactly (3)'s
+    ``M_q (a_l - g e3) = -sum_i alpha_i q_i``. The tension follows from quad i's
+    equation along its cable, ``T_i = m_i (q_i.a_l + l_i |dq_i|^2) - q_i.F_i``, and
+    ``q_i'' = (a_l - a_i)/l_i`` with ``a_i = (F_i + T_i q_i)/m_i``; a slack cable
+    carries nothing (its quad is a free body, not written here).
 
-    Writes a_l (3,), ddq (n, 3) and the tensions T (n,) in place (scalar code: no
-    temporaries, this runs four times per step).
+    The ground's force on a load in contact is ``C = (f_x, f_y, -N)`` with
+    ``a_l,z = 0``: resting, ``a_l = 0`` and C whatever holds it; sliding, Coulomb's
+    ``f = -mu N v_h/|v_h|`` (``v_l0``, ``v_l1``: the load's horizontal velocity).
+    ``taut[i]``: 1 for a taut cable, 0 for a slack one. Writes a_l (3,), ddq (n, 3)
+    for the taut cables, the tensions T (n,) and the ground's force in the last row
+    of ``F_quads`` ((n + 1, 3): (N, f_x, f_y)). Scalar code: this runs four times per
+    step.
     """
     n = q.shape[0]
     m00, m01, m02, m11, m12, m22 = m_l, 0.0, 0.0, m_l, 0.0, m_l
     r0, r1, r2 = F_load[0], F_load[1], F_load[2]
     for i in range(n):
+        if taut[i] < 0.5:
+            continue
         q0, q1, q2 = q[i, 0], q[i, 1], q[i, 2]
         w2 = dq[i, 0] * dq[i, 0] + dq[i, 1] * dq[i, 1] + dq[i, 2] * dq[i, 2]
         c = q0 * F_quads[i, 0] + q1 * F_quads[i, 1] + q2 * F_quads[i, 2] - m_q[i] * l[i] * w2
@@ -81,18 +113,36 @@ def reduced_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, a_l, ddq, T):
         m11 += m * q1 * q1
         m12 += m * q1 * q2
         m22 += m * q2 * q2
-    # M_q is symmetric positive definite: solve by its adjugate.
-    c00 = m11 * m22 - m12 * m12
-    c01 = m12 * m02 - m01 * m22
-    c02 = m01 * m12 - m11 * m02
-    c11 = m00 * m22 - m02 * m02
-    c12 = m01 * m02 - m00 * m12
-    c22 = m00 * m11 - m01 * m01
-    det = m00 * c00 + m01 * c01 + m02 * c02
-    a_l[0] = (c00 * r0 + c01 * r1 + c02 * r2) / det
-    a_l[1] = (c01 * r0 + c11 * r1 + c12 * r2) / det
-    a_l[2] = (c02 * r0 + c12 * r1 + c22 * r2) / det
+    F_quads[n, 0], F_quads[n, 1], F_quads[n, 2] = 0.0, 0.0, 0.0
+    if contact == AIRBORNE:  # M_q is symmetric positive definite: solve by its adjugate
+        c00 = m11 * m22 - m12 * m12
+        c01 = m12 * m02 - m01 * m22
+        c02 = m01 * m12 - m11 * m02
+        c11 = m00 * m22 - m02 * m02
+        c12 = m01 * m02 - m00 * m12
+        c22 = m00 * m11 - m01 * m01
+        det = m00 * c00 + m01 * c01 + m02 * c02
+        a_l[0] = (c00 * r0 + c01 * r1 + c02 * r2) / det
+        a_l[1] = (c01 * r0 + c11 * r1 + c12 * r2) / det
+        a_l[2] = (c02 * r0 + c12 * r1 + c22 * r2) / det
+    elif contact == RESTING:
+        a_l[0], a_l[1], a_l[2] = 0.0, 0.0, 0.0
+        F_quads[n, 0], F_quads[n, 1], F_quads[n, 2] = r2, -r0, -r1
+    else:  # sliding: unknowns a_x, a_y and N; the friction opposes the sliding velocity
+        vh = np.sqrt(v_l0 * v_l0 + v_l1 * v_l1)
+        if vh > 1e-12:
+            u0, u1 = v_l0 / vh, v_l1 / vh
+        else:  # starting to slide: along the pull
+            rh = max(np.sqrt(r0 * r0 + r1 * r1), 1e-300)
+            u0, u1 = r0 / rh, r1 / rh
+        _solve3(m00, m01, mu * u0, m01, m11, mu * u1, m02, m12, 1.0, r0, r1, r2, a_l)
+        N = a_l[2]
+        a_l[2] = 0.0
+        F_quads[n, 0], F_quads[n, 1], F_quads[n, 2] = N, -mu * N * u0, -mu * N * u1
     for i in range(n):
+        if taut[i] < 0.5:
+            T[i] = 0.0
+            continue
         q0, q1, q2 = q[i, 0], q[i, 1], q[i, 2]
         w2 = dq[i, 0] * dq[i, 0] + dq[i, 1] * dq[i, 1] + dq[i, 2] * dq[i, 2]
         qa = q0 * a_l[0] + q1 * a_l[1] + q2 * a_l[2]
@@ -101,6 +151,16 @@ def reduced_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, a_l, ddq, T):
         for a in range(3):
             a_qa = (F_quads[i, a] + T[i] * q[i, a]) / m_q[i]
             ddq[i, a] = (a_l[a] - a_qa) / l[i]
+
+
+@njit(cache=True)
+def reduced_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, a_l, ddq, T):
+    """Model (3) with every cable taut and the load in the air (``cable_accelerations``)."""
+    n = q.shape[0]
+    F = np.empty((n + 1, 3))
+    F[:n] = F_quads
+    cable_accelerations(q, dq, F, F_load, m_l, m_q, l, np.ones(n), AIRBORNE, 0.0, 0.0, 0.0,
+                        a_l, ddq, T)
 
 
 @njit(cache=True)
@@ -146,32 +206,41 @@ def rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out):
 
 
 @njit(cache=True)
+def _free_body(s, b, out, thrust, rz0, rz1, rz2, drag, mass, g, scal):
+    """Translational derivative of a quad flying free (no load, or its cable slack):
+    its block's first six slots hold its position and velocity."""
+    for a in range(3):
+        out[b + OFF_Q + a] = s[b + OFF_DQ + a]
+    out[b + OFF_DQ] = (-thrust * rz0 - drag * (s[b + OFF_DQ] - scal[_W0])) / mass
+    out[b + OFF_DQ + 1] = (-thrust * rz1 - drag * (s[b + OFF_DQ + 1] - scal[_W0 + 1])) / mass
+    out[b + OFF_DQ + 2] = (-thrust * rz2 - drag * (s[b + OFF_DQ + 2] - scal[_W0 + 2])) / mass + g
+
+
+@njit(cache=True)
 def derivative_free(s, motor_cmd, scal, qp, out, tensions):
     """ds/dt with no load: each quad a free rigid body; the translational block of
     quad i holds its position and velocity instead of q_i, dq_i."""
     n = qp.shape[0]
     g = scal[S_GRAVITY]
-    for a in range(6):
+    for a in range(LOAD_WIDTH):
         out[a] = 0.0
     for i in range(n):
         b = LOAD_WIDTH + QUAD_WIDTH * i
         tensions[i] = 0.0
+        out[b + OFF_TAUT] = 0.0
         rz0, rz1, rz2, thrust = rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out)
-        c = qp[i, Q_DRAG]
-        m = qp[i, Q_MASS]
-        for a in range(3):
-            out[b + OFF_Q + a] = s[b + OFF_DQ + a]
-        out[b + OFF_DQ] = (-thrust * rz0 - c * (s[b + OFF_DQ] - scal[_W0])) / m
-        out[b + OFF_DQ + 1] = (-thrust * rz1 - c * (s[b + OFF_DQ + 1] - scal[_W0 + 1])) / m
-        out[b + OFF_DQ + 2] = (-thrust * rz2 - c * (s[b + OFF_DQ + 2] - scal[_W0 + 2])) / m + g
+        _free_body(s, b, out, thrust, rz0, rz1, rz2, qp[i, Q_DRAG], qp[i, Q_MASS], g, scal)
 
 
 @njit(cache=True)
-def ground_contact(s, n):
-    """Flat rigid ground at z = 0 (NED) for load-free bodies: no sinking, and a body
-    pressed onto the ground stays at rest (no bounce, full friction)."""
+def ground_contact(s, n, has_load):
+    """Flat rigid ground at z = 0 (NED) for free bodies (load-free vehicles, quads on
+    slack cables): no sinking, and a body pressed onto the ground stays at rest (no
+    bounce, full friction)."""
     for i in range(n):
         b = LOAD_WIDTH + QUAD_WIDTH * i
+        if has_load and s[b + OFF_TAUT] > 0.5:
+            continue
         if s[b + OFF_Q + 2] >= 0.0:
             s[b + OFF_Q + 2] = 0.0
             if s[b + OFF_DQ + 2] >= 0.0:
@@ -185,7 +254,8 @@ def derivative(s, motor_cmd, scal, qp, out, tensions, F):
     """ds/dt for the flat state ``s`` with motor thrust commands held (N per motor).
 
     Writes the derivative into ``out`` and the cable tensions into ``tensions``;
-    ``F`` (n, 3) is scratch for the non-cable forces on the quads.
+    ``F`` (n + 1, 3) is scratch for the non-cable forces on the quads, and its last
+    row receives the ground's force on the load (``cable_accelerations``).
     """
     n = qp.shape[0]
     m_l = scal[S_LOAD_MASS]
@@ -195,10 +265,15 @@ def derivative(s, motor_cmd, scal, qp, out, tensions, F):
     d_blocks = out[LOAD_WIDTH:].reshape((n, QUAD_WIDTH))
     q = blocks[:, OFF_Q : OFF_Q + 3]
     dq = blocks[:, OFF_DQ : OFF_DQ + 3]
+    taut = blocks[:, OFF_TAUT]  # 1 taut, 0 slack (a view: this runs four times a step)
     for i in range(n):
         b = LOAD_WIDTH + QUAD_WIDTH * i
+        out[b + OFF_TAUT] = 0.0
         rz0, rz1, rz2, thrust = rotor_and_attitude_rates(s, b, motor_cmd, qp, i, out)
         c = qp[i, Q_DRAG]
+        if taut[i] < 0.5:
+            _free_body(s, b, out, thrust, rz0, rz1, rz2, c, qp[i, Q_MASS], g, scal)
+            continue
         l_i = qp[i, Q_CABLE]
         F[i, 0] = -thrust * rz0 - c * (s[3] - l_i * dq[i, 0] - scal[_W0])
         F[i, 1] = -thrust * rz1 - c * (s[4] - l_i * dq[i, 1] - scal[_W0 + 1])
@@ -210,16 +285,21 @@ def derivative(s, motor_cmd, scal, qp, out, tensions, F):
     F_l2 = -c_l * (s[5] - scal[_W0 + 2]) + m_l * g
     for a in range(3):
         out[a] = s[3 + a]
-    reduced_accelerations(q, dq, F, (F_l0, F_l1, F_l2), m_l, qp[:, Q_MASS], qp[:, Q_CABLE],
-                          out[3:6], d_blocks[:, OFF_DQ : OFF_DQ + 3], tensions)
+    out[OFF_CONTACT] = 0.0
+    cable_accelerations(q, dq, F, (F_l0, F_l1, F_l2), m_l, qp[:, Q_MASS], qp[:, Q_CABLE], taut,
+                        int(s[OFF_CONTACT]), scal[S_GROUND_FRICTION], s[3], s[4], out[3:6],
+                        d_blocks[:, OFF_DQ : OFF_DQ + 3], tensions)
+    if int(s[OFF_CONTACT]) != AIRBORNE:
+        out[2] = 0.0  # on the ground: v_l,z = 0 and stays so
 
 
 @njit(cache=True)
 def project_to_manifold(s, n, has_load):
-    """Put q_i back on S^2, dq_i in its tangent plane, and quaternions at unit norm."""
+    """Put each taut q_i back on S^2, its dq_i in the tangent plane, and quaternions at
+    unit norm."""
     for i in range(n):
         b = LOAD_WIDTH + QUAD_WIDTH * i
-        if has_load:
+        if has_load and s[b + OFF_TAUT] > 0.5:
             nq = np.sqrt(s[b] ** 2 + s[b + 1] ** 2 + s[b + 2] ** 2)
             for a in range(3):
                 s[b + a] /= nq
@@ -235,7 +315,7 @@ def project_to_manifold(s, n, has_load):
 
 @njit(cache=True)
 def evaluate(s, motor_cmd, scal, qp, has_load, out, tensions, F):
-    """The derivative of whichever model the params describe (``F``: (n, 3) scratch)."""
+    """The derivative of whichever model the params describe (``F``: (n + 1, 3) scratch)."""
     if has_load:
         derivative(s, motor_cmd, scal, qp, out, tensions, F)
     else:
@@ -246,19 +326,25 @@ def evaluate(s, motor_cmd, scal, qp, has_load, out, tensions, F):
 def rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work):
     """One RK4 step of length dt in place; ``tensions`` gets the values at the step's start.
 
-    ``work`` is scratch space of shape (7, len(s)) (``scratch(n)``). Returns -1 after a step, or,
-    without stepping, the index of the first cable whose tension is negative at
-    the step's start.
+    ``work`` is scratch space of shape (7, len(s)) (``scratch(n)``). The cable and
+    contact modes are settled at the step's start (a cable that would push goes
+    slack, a load pulled off the ground lifts) and held through the step; a slack
+    cable reaching its length, or the load reaching the ground, is an impact resolved
+    after it (``hybrid``). Returns the number of mode changes.
     """
     n = qp.shape[0]
     w = s.shape[0]
     k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
     t_stage = work[5, :n]
-    F = work[6, : 3 * n].reshape((n, 3))
+    F = work[6, : 3 * (n + 1)].reshape((n + 1, 3))
     evaluate(s, motor_cmd, scal, qp, has_load, k1, tensions, F)
-    for i in range(n):
-        if tensions[i] < 0.0:
-            return i  # the taut model no longer holds: do not step
+    changes = 0
+    if has_load:
+        for _ in range(n + 2):  # each pass changes one mode; the modes settle within n + 2
+            if not before_step(s, n, qp, scal, tensions, F[n]):
+                break
+            changes += 1
+            evaluate(s, motor_cmd, scal, qp, has_load, k1, tensions, F)
     for j in range(w):
         tmp[j] = s[j] + 0.5 * dt * k1[j]
     evaluate(tmp, motor_cmd, scal, qp, has_load, k2, t_stage, F)
@@ -271,20 +357,18 @@ def rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work):
     for j in range(w):
         s[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
     project_to_manifold(s, n, has_load)
-    if not has_load:
-        ground_contact(s, n)
-    return -1
+    if has_load:
+        changes += after_step(s, n, qp, scal, dt)
+    if scal[S_GROUND] > 0.5:
+        ground_contact(s, n, has_load)
+    return changes
 
 
 @njit(cache=True)
 def advance(s, motor_cmd, scal, qp, dt, steps, has_load, tensions):
-    """``steps`` RK4 steps with the motor command held; stops before a slack cable.
-
-    Returns (steps taken, slack cable index or -1).
-    """
+    """``steps`` RK4 steps with the motor command held; returns the mode changes."""
     work = np.empty((7, s.shape[0]))
-    for k in range(steps):
-        slack = rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work)
-        if slack >= 0:
-            return k, slack
-    return steps, -1
+    changes = 0
+    for _ in range(steps):
+        changes += rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work)
+    return changes

@@ -25,10 +25,12 @@ Q_FMIN = slice(38, 42)
 Q_FMAX = slice(42, 46)
 Q_WIDTH = 46
 
-# Packed scalar parameters: load mass, load drag, g, wind (3).
+# Packed scalar parameters: load mass, load drag, g, wind (3), then the contact model:
+# the cables' and the ground's restitution, the load's friction on the ground.
 S_LOAD_MASS, S_LOAD_DRAG, S_GRAVITY = 0, 1, 2
 S_WIND = slice(3, 6)
-S_WIDTH = 6
+S_CABLE_RESTITUTION, S_GROUND_RESTITUTION, S_GROUND_FRICTION, S_GROUND = 6, 7, 8, 9
+S_WIDTH = 10
 
 
 def _require_finite(name: str, value: np.ndarray | float) -> None:
@@ -125,6 +127,12 @@ class PhysicsParams:
 
     ``load_mass=None`` means no load: each quadrotor flies free above flat ground
     at z = 0 (NED), as a vehicle waiting on the ground for take-off.
+
+    The contact model (``sim_bridge.physics.hybrid``): a cable becoming taut is an
+    impact with restitution ``cable_restitution`` (0: inelastic, the cable stays
+    taut); the load meets the ground (z = 0) with ``ground_restitution`` and rests or
+    slides on it with Coulomb friction ``ground_friction``. ``ground=False`` leaves
+    free space (the paper's model), for checks of the flight dynamics alone.
     """
 
     quads: tuple[QuadrotorParams, ...]
@@ -135,6 +143,10 @@ class PhysicsParams:
     gusts: GustParams = field(default_factory=GustParams)  # on top of wind_velocity
     dt: float = 1e-3  # integration step, s
     seed: int = 0  # seeds the sensor-noise source
+    cable_restitution: float = 0.0
+    ground_restitution: float = 0.0
+    ground_friction: float = 0.5
+    ground: bool = True
 
     def __post_init__(self) -> None:
         quads = tuple(self.quads)
@@ -157,6 +169,12 @@ class PhysicsParams:
             raise ValueError(f"wind_velocity: expected 3 components, got shape {wind.shape}")
         _require_finite("wind_velocity", wind)
         object.__setattr__(self, "wind_velocity", wind)
+        for name in ("cable_restitution", "ground_restitution"):
+            value = getattr(self, name)
+            _require_nonnegative(name, value)
+            if value > 1.0:
+                raise ValueError(f"{name}: must be in [0, 1], got {value!r}")
+        _require_nonnegative("ground_friction", self.ground_friction)
         if not isinstance(self.gusts, GustParams):
             raise ValueError(f"gusts: expected GustParams, got {type(self.gusts).__name__}")
 
@@ -183,4 +201,8 @@ class PhysicsParams:
         scal[S_LOAD_DRAG] = self.load_drag_coeff
         scal[S_GRAVITY] = self.gravity
         scal[S_WIND] = self.wind_velocity
+        scal[S_CABLE_RESTITUTION] = self.cable_restitution
+        scal[S_GROUND_RESTITUTION] = self.ground_restitution
+        scal[S_GROUND_FRICTION] = self.ground_friction
+        scal[S_GROUND] = 1.0 if self.ground else 0.0
         return scal, np.vstack([q.packed() for q in self.quads])

@@ -1,4 +1,5 @@
-"""The coupled-dynamics simulator: fixed-step RK4 on the taut-cable model."""
+"""The coupled-dynamics simulator: fixed-step RK4 on the reduced model (3), with the
+hybrid slack/taut cable and ground-contact events between steps (``hybrid``)."""
 
 from __future__ import annotations
 
@@ -9,28 +10,15 @@ from .params import Q_FMAX, Q_FMIN, PhysicsParams
 from .state import FreeState, SystemState
 
 
-class SlackCableError(RuntimeError):
-    """The taut-cable model no longer holds: a cable would have to push.
-
-    Raised before the step in which cable ``cable`` (0-based) would carry the
-    negative tension ``tension`` (N) at simulated time ``time`` (s). The state is
-    left as it was at that time, so a hybrid slack model can take over from it.
-    """
-
-    def __init__(self, cable: int, time: float, tension: float) -> None:
-        super().__init__(f"cable {cable}: tension {tension:.3f} N < 0 at t = {time:.3f} s "
-                         "(the taut-cable model no longer holds)")
-        self.cable = cable
-        self.time = time
-        self.tension = tension
-
-
 class NonFiniteStateError(FloatingPointError):
     """The integration produced a NaN or infinity (the state is not advanced)."""
 
 
 class CoupledSimulator:
-    """n quadrotors and one point-mass load on taut cables, stepped at ``params.dt``.
+    """n quadrotors and one point-mass load on cables, stepped at ``params.dt``.
+
+    Each cable is taut or slack and the load in the air or on the ground; the modes
+    change between steps (``mode_changes`` counts them).
 
     Inputs are per-motor thrust commands (N, PX4 quad-X order), held over each
     step and passed through each rotor's first-order lag and thrust limits. Time
@@ -47,6 +35,7 @@ class CoupledSimulator:
         self._s = state.to_vector()
         self._tensions = np.empty(params.n)
         self._steps = 0
+        self.mode_changes = 0
         self.noise = np.random.default_rng(params.seed)  # for sensors that publish this state
         self._refresh_tensions(np.zeros((params.n, 4)))
 
@@ -88,9 +77,9 @@ class CoupledSimulator:
         if not np.all(np.isfinite(cmd)):
             raise ValueError("motor_commands: must be finite")
         before = self._s.copy()
-        taken, slack = advance(self._s, cmd, self._scal, self._qp, self.params.dt, steps,
-                               self.params.has_load, self._tensions)
-        self._finish_advance(before, taken, slack, steps)
+        changes = advance(self._s, cmd, self._scal, self._qp, self.params.dt, steps,
+                          self.params.has_load, self._tensions)
+        self._finish_advance(before, changes, steps)
 
     def degrade_rotor(self, i: int, rotor: int, thrust_scale: float) -> None:
         """Fault: rotor ``rotor`` (0-based, PX4 quad-X order) of quad ``i`` keeps only
@@ -104,20 +93,19 @@ class CoupledSimulator:
         self._qp[i, hi] *= thrust_scale
         self._qp[i, lo] = min(self._qp[i, lo], self._qp[i, hi])
 
-    def _finish_advance(self, before: np.ndarray, taken: int, slack: int, steps: int) -> None:
-        """Book-keeping after the compiled kernel ran ``taken`` of ``steps`` steps."""
+    def _finish_advance(self, before: np.ndarray, changes: int, steps: int) -> None:
+        """Book-keeping after the compiled kernel ran ``steps`` steps."""
         if not np.all(np.isfinite(self._s)):
             self._s[:] = before
             raise NonFiniteStateError(f"state became non-finite within {steps} steps after "
                                       f"t = {self.time:.3f} s")
-        self._steps += taken
-        if slack >= 0:
-            raise SlackCableError(int(slack), self.time, float(self._tensions[slack]))
+        self._steps += steps
+        self.mode_changes += changes
 
     def _refresh_tensions(self, motor_commands: np.ndarray) -> None:
         out = np.empty(state_width(self.n))
         evaluate(self._s, motor_commands, self._scal, self._qp, self.params.has_load, out,
-                 self._tensions, np.empty((self.n, 3)))
+                 self._tensions, np.empty((self.n + 1, 3)))
 
     def energy(self) -> float:
         """Kinetic + potential energy of all bodies (J), potential from NED altitude."""

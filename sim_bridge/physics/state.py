@@ -6,7 +6,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernel import LOAD_WIDTH, OFF_DQ, OFF_F, OFF_OMEGA, OFF_Q, OFF_QUAT, QUAD_WIDTH, state_width
+from .layout import (
+    AIRBORNE,
+    LOAD_WIDTH,
+    OFF_CONTACT,
+    OFF_DQ,
+    OFF_F,
+    OFF_OMEGA,
+    OFF_Q,
+    OFF_QUAT,
+    OFF_TAUT,
+    QUAD_WIDTH,
+    RESTING,
+    SLIDING,
+    state_width,
+)
 from .params import PhysicsParams
 from .rotations import quat_from_matrix, rotation_with_z_axis
 
@@ -18,6 +32,12 @@ class SystemState:
     ``q[i]`` is the unit cable direction from quad i to the load, ``dq[i]`` its
     rate (tangent to S^2), ``omega[i]`` the body rates, ``motor_thrust[i]`` the
     four rotor thrusts (N) in PX4 quad-X order.
+
+    The hybrid modes (``hybrid``): ``taut[i]`` whether cable i is taut (default:
+    all); for a slack cable the quad's own position and velocity are
+    ``slack_x[i]``, ``slack_v[i]`` (``q[i]`` is then its direction to the load and
+    ``dq[i]`` zero, for reading only). ``load_contact``: ``"airborne"``,
+    ``"resting"`` or ``"sliding"`` on the ground (z = 0).
     """
 
     x_l: np.ndarray
@@ -27,6 +47,19 @@ class SystemState:
     quat: np.ndarray
     omega: np.ndarray
     motor_thrust: np.ndarray
+    taut: np.ndarray | None = None
+    slack_x: np.ndarray | None = None
+    slack_v: np.ndarray | None = None
+    load_contact: str = "airborne"
+
+    def __post_init__(self) -> None:
+        n = np.asarray(self.q).shape[0]
+        if self.taut is None:
+            self.taut = np.ones(n, dtype=bool)
+        if self.slack_x is None:
+            self.slack_x = np.zeros((n, 3))
+        if self.slack_v is None:
+            self.slack_v = np.zeros((n, 3))
 
     @property
     def n(self) -> int:
@@ -36,34 +69,65 @@ class SystemState:
         """Raise ValueError naming the first malformed or non-finite field."""
         n = self.n if n is None else n
         shapes = {"x_l": (3,), "v_l": (3,), "q": (n, 3), "dq": (n, 3), "quat": (n, 4),
-                  "omega": (n, 3), "motor_thrust": (n, 4)}
+                  "omega": (n, 3), "motor_thrust": (n, 4), "slack_x": (n, 3),
+                  "slack_v": (n, 3)}
         _check_fields(self, shapes)
-        if np.any(np.abs(np.linalg.norm(self.q, axis=1) - 1.0) > 1e-6):
+        taut = np.asarray(self.taut, dtype=bool)
+        if taut.shape != (n,):
+            raise ValueError(f"state.taut: expected shape ({n},), got {taut.shape}")
+        if np.any(np.abs(np.linalg.norm(self.q[taut], axis=1) - 1.0) > 1e-6):
             raise ValueError("state.q: cable directions must be unit vectors")
+        if self.load_contact not in _CONTACT_CODES:
+            raise ValueError(f"state.load_contact: one of {', '.join(_CONTACT_CODES)}, "
+                             f"got {self.load_contact!r}")
 
     def to_vector(self) -> np.ndarray:
-        return _pack(self.x_l, self.v_l, self.q, self.dq, self.quat, self.omega,
-                     self.motor_thrust)
+        taut = np.asarray(self.taut, dtype=bool)
+        a = np.where(taut[:, None], self.q, self.slack_x)
+        b = np.where(taut[:, None], self.dq, self.slack_v)
+        s = _pack(self.x_l, self.v_l, a, b, self.quat, self.omega, self.motor_thrust)
+        s[LOAD_WIDTH + OFF_TAUT :: QUAD_WIDTH] = taut
+        s[OFF_CONTACT] = _CONTACT_CODES[self.load_contact]
+        return s
 
     @classmethod
     def from_vector(cls, s: np.ndarray, n: int) -> SystemState:
         blocks = s[LOAD_WIDTH:].reshape(n, QUAD_WIDTH)
+        taut = blocks[:, OFF_TAUT] > 0.5
+        a = blocks[:, OFF_Q : OFF_Q + 3]
+        b = blocks[:, OFF_DQ : OFF_DQ + 3]
+        toward_load = s[None, 0:3] - a
+        dist = np.linalg.norm(toward_load, axis=1, keepdims=True)
+        slack_q = np.divide(toward_load, dist, out=np.tile([0.0, 0.0, 1.0], (n, 1)),
+                            where=dist > 0.0)
         return cls(
             x_l=s[0:3].copy(),
             v_l=s[3:6].copy(),
-            q=blocks[:, OFF_Q : OFF_Q + 3].copy(),
-            dq=blocks[:, OFF_DQ : OFF_DQ + 3].copy(),
+            q=np.where(taut[:, None], a, slack_q),
+            dq=np.where(taut[:, None], b, 0.0),
             quat=blocks[:, OFF_QUAT : OFF_QUAT + 4].copy(),
             omega=blocks[:, OFF_OMEGA : OFF_OMEGA + 3].copy(),
             motor_thrust=blocks[:, OFF_F : OFF_F + 4].copy(),
+            taut=taut,
+            slack_x=np.where(taut[:, None], 0.0, a),
+            slack_v=np.where(taut[:, None], 0.0, b),
+            load_contact=_CONTACT_NAMES[int(s[OFF_CONTACT])],
         )
 
     def quad_positions(self, cable_lengths: np.ndarray) -> np.ndarray:
-        """x_Qi = x_l - l_i q_i, eq. (1)."""
-        return self.x_l[None, :] - cable_lengths[:, None] * self.q
+        """x_Qi = x_l - l_i q_i, eq. (1), for taut cables; the quad's own for slack ones."""
+        taut = np.asarray(self.taut, dtype=bool)[:, None]
+        return np.where(taut, self.x_l[None, :] - cable_lengths[:, None] * self.q,
+                        self.slack_x)
 
     def quad_velocities(self, cable_lengths: np.ndarray) -> np.ndarray:
-        return self.v_l[None, :] - cable_lengths[:, None] * self.dq
+        taut = np.asarray(self.taut, dtype=bool)[:, None]
+        return np.where(taut, self.v_l[None, :] - cable_lengths[:, None] * self.dq,
+                        self.slack_v)
+
+
+_CONTACT_CODES = {"airborne": AIRBORNE, "resting": RESTING, "sliding": SLIDING}
+_CONTACT_NAMES = {code: name for name, code in _CONTACT_CODES.items()}
 
 
 @dataclass
@@ -122,7 +186,7 @@ def _check_fields(state: SystemState | FreeState, shapes: dict[str, tuple[int, .
 
 def _pack(x_l, v_l, a, b, quat, omega, motors) -> np.ndarray:
     n = quat.shape[0]
-    s = np.empty(state_width(n))
+    s = np.zeros(state_width(n))  # the mode slots: slack / airborne unless set
     s[0:3] = x_l
     s[3:6] = v_l
     blocks = s[LOAD_WIDTH:].reshape(n, QUAD_WIDTH)
@@ -143,6 +207,30 @@ def ground_state(params: PhysicsParams, x_quads: np.ndarray, yaw: np.ndarray | N
     quat = np.column_stack([np.cos(yaw / 2), np.zeros(n), np.zeros(n), np.sin(yaw / 2)])
     state = FreeState(x_quads=x_quads.copy(), v_quads=np.zeros((n, 3)), quat=quat,
                       omega=np.zeros((n, 3)), motor_thrust=np.zeros((n, 4)))
+    state.validate(n)
+    return state
+
+
+def load_ground_state(params: PhysicsParams, x_l: np.ndarray, x_quads: np.ndarray,
+                      yaw: np.ndarray | None = None) -> SystemState:
+    """The load resting on the ground at ``x_l`` (its z set to 0) and the vehicles at rest
+    on the ground at ``x_quads``, level, rotors stopped, every cable slack: each vehicle
+    must stand closer to the load than its cable is long."""
+    n = params.n
+    x_l = np.asarray(x_l, dtype=float).reshape(3).copy()
+    x_l[2] = 0.0
+    quads = ground_state(params, x_quads, yaw)
+    for i, (x, length) in enumerate(zip(quads.x_quads, params.cable_lengths, strict=True)):
+        dist = float(np.linalg.norm(x_l - x))
+        if dist >= length:
+            raise ValueError(f"vehicles[{i}]: stands {dist:.2f} m from the load, its cable "
+                             f"is {length:.2f} m: a slack cable needs less")
+    toward = x_l[None, :] - quads.x_quads
+    q = toward / np.linalg.norm(toward, axis=1, keepdims=True)
+    state = SystemState(x_l=x_l, v_l=np.zeros(3), q=q, dq=np.zeros((n, 3)), quat=quads.quat,
+                        omega=np.zeros((n, 3)), motor_thrust=np.zeros((n, 4)),
+                        taut=np.zeros(n, dtype=bool), slack_x=quads.x_quads.copy(),
+                        slack_v=np.zeros((n, 3)), load_contact="resting")
     state.validate(n)
     return state
 

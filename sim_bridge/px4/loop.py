@@ -26,7 +26,7 @@ import numpy as np
 
 from ..autopilot.rate_loop import RateLoopParams
 from ..mocap.tracker import LoadTracker
-from ..physics import NonFiniteStateError, PhysicsParams, SlackCableError
+from ..physics import NonFiniteStateError, PhysicsParams
 from ..plant import Plant
 from ..runtime.config import MocapConfig
 from ..runtime.sampling import PlantSampler
@@ -131,8 +131,8 @@ class Px4InTheLoop:
         if self.fault is None:
             try:
                 self.plant.advance(self._substeps)
-            except (SlackCableError, NonFiniteStateError) as exc:
-                self.fault = str(exc)  # the model no longer holds: stop stepping
+            except NonFiniteStateError as exc:
+                self.fault = str(exc)  # the integration diverged: stop stepping
         self.k += self._substeps
         self.t_us = t
         self.stats.steps += 1

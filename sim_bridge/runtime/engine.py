@@ -19,7 +19,7 @@ from ..autopilot.rate_loop import RateLoopParams
 from ..autopilot.statustext import SEVERITY_CRITICAL
 from ..autopilot.vehicle import VehicleModel, VehicleSample
 from ..mocap.tracker import LoadTracker
-from ..physics import NonFiniteStateError, PhysicsParams, SlackCableError
+from ..physics import NonFiniteStateError, PhysicsParams
 from ..plant import Plant
 from .config import BridgeConfig
 from .sampling import PlantSampler
@@ -139,8 +139,8 @@ class Engine:
             return
         try:
             self.plant.advance(steps)
-        except (SlackCableError, NonFiniteStateError) as exc:
-            # the taut-cable model no longer holds: freeze the plant, keep the links alive
+        except NonFiniteStateError as exc:
+            # the integration diverged: freeze the plant, keep the links alive
             self.fault = str(exc)
             for ap in self.autopilots:
                 ap.statustext(f"Simulation stopped: {exc}"[:100], SEVERITY_CRITICAL)

@@ -1,7 +1,8 @@
 """Every vehicle's state as sensors and estimators see it, read off the plant once per
 physics step: position, velocity, attitude, body rates, rotor thrusts, whether it
-rests on the ground, and the accelerometer's specific force (computed on demand).
-The emulated autopilots and the PX4-in-the-loop sensors both read it.
+rests on the ground (a free body: no load, or its cable slack), and the
+accelerometer's specific force (computed on demand). The emulated autopilots and the
+PX4-in-the-loop sensors both read it.
 """
 
 from __future__ import annotations
@@ -9,11 +10,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..autopilot.vehicle import VehicleSample
-from ..physics.kernel import LOAD_WIDTH, OFF_DQ, OFF_F, OFF_OMEGA, OFF_Q, OFF_QUAT, QUAD_WIDTH
+from ..physics.hybrid import quad_kinematics
+from ..physics.kernel import LOAD_WIDTH, OFF_F, OFF_OMEGA, OFF_Q, OFF_QUAT, OFF_TAUT, QUAD_WIDTH
 from ..physics.rotations import quat_to_matrix
 from ..plant import Plant
 
-GROUND_EPS = 0.02  # m: a load-free vehicle this close to z = 0 rests on the ground
+GROUND_EPS = 0.02  # m: a free vehicle this close to z = 0 rests on the ground
 
 
 class PlantSampler:
@@ -33,15 +35,11 @@ class PlantSampler:
         quat = blocks[:, OFF_QUAT:OFF_QUAT + 4].copy()
         omega = blocks[:, OFF_OMEGA:OFF_OMEGA + 3].copy()
         motors = blocks[:, OFF_F:OFF_F + 4].copy()
-        if self.physics.has_load:
-            L = self.physics.cable_lengths[:, None]
-            pos = s[0:3][None, :] - L * blocks[:, OFF_Q:OFF_Q + 3]
-            vel = s[3:6][None, :] - L * blocks[:, OFF_DQ:OFF_DQ + 3]
-        else:
-            pos = blocks[:, OFF_Q:OFF_Q + 3].copy()
-            vel = blocks[:, OFF_DQ:OFF_DQ + 3].copy()
-        free = not self.physics.has_load
-        on_ground = [bool(free and pos[i][2] > -GROUND_EPS) for i in range(n)]
+        has_load = self.physics.has_load
+        pos, vel = np.empty((n, 3)), np.empty((n, 3))
+        quad_kinematics(s, n, has_load, self.physics.cable_lengths, pos, vel)
+        free = ~(blocks[:, OFF_TAUT] > 0.5) if has_load else np.ones(n, dtype=bool)
+        on_ground = [bool(free[i] and pos[i][2] > -GROUND_EPS) for i in range(n)]
         q_cable = blocks[:, OFF_Q:OFF_Q + 3].copy() if self.physics.has_load else None
         self._samples = [VehicleSample(pos[i], vel[i], quat[i], omega[i],
                                        lambda i=i: self._specific_force(i, vel[i], quat[i],

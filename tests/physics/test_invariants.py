@@ -6,7 +6,6 @@ import pytest
 from sim_bridge.physics import (
     CoupledSimulator,
     PhysicsParams,
-    SlackCableError,
     SystemState,
     ground_state,
     hover_state,
@@ -27,7 +26,8 @@ def level_state(params, q, dq, yaw_rate=0.0, x_l=(0.0, 0.0, -10.0)):
 
 
 def swinging_pendulum():
-    params = PhysicsParams(quads=(make_quad(),), load_mass=0.5)
+    # falling (the thrust holds the quad alone) in free space, the paper's model
+    params = PhysicsParams(quads=(make_quad(),), load_mass=0.5, ground=False)
     q = np.array([[np.sin(0.4), 0.0, np.cos(0.4)]])
     dq = np.array([[0.0, 0.8, 0.0]])
     return params, level_state(params, q, dq, yaw_rate=0.5)
@@ -61,7 +61,7 @@ def mechanical_energy(sim):
 @pytest.mark.parametrize("n", [1, 3])
 def test_energy_conserved_without_drag(n):
     quads = tuple(make_quad(cable_length=1.0 + 0.2 * i) for i in range(n))
-    params = PhysicsParams(quads=quads, load_mass=0.5)
+    params = PhysicsParams(quads=quads, load_mass=0.5, ground=False)  # falling, in free space
     q = cone_directions(n, 0.3) if n > 1 else np.array([[np.sin(0.5), 0, np.cos(0.5)]])
     dq = np.cross(np.array([0.0, 0.0, 1.0]), q) * 0.7  # swirl around the vertical
     state = level_state(params, q, dq, yaw_rate=1.0)
@@ -106,17 +106,21 @@ def test_hover_equilibrium_stays_at_rest_for_a_minute(n):
     assert np.all(sim.tensions > 0)
 
 
-def test_negative_tension_raises_a_typed_event_and_keeps_the_state():
+def test_a_cable_that_would_push_goes_slack_and_the_bodies_fly_free():
     params, state = swinging_pendulum()
     # Upside down, the rotors push the quad towards the load: the cable would push.
     state.quat = np.array([[0.0, 1.0, 0.0, 0.0]])
     state.motor_thrust = np.full((1, 4), 8.0)
     sim = CoupledSimulator(params, state)
-    with pytest.raises(SlackCableError) as info:
-        sim.step(state.motor_thrust, 100)
-    assert info.value.cable == 0 and info.value.tension < 0 and info.value.time == 0.0
-    assert "cable 0" in str(info.value)
-    np.testing.assert_array_equal(sim.state.x_l, state.x_l)
+    sim.step(state.motor_thrust, 100)
+    st = sim.state
+    assert not st.taut[0] and sim.tensions[0] == 0.0 and sim.mode_changes == 1
+    x_q = st.quad_positions(params.cable_lengths)[0]
+    assert np.linalg.norm(st.x_l - x_q) < params.cable_lengths[0]
+    # the load falls freely (no drag): x_l(t) = x_l0 + v_l0 t + g t^2 / 2
+    t = sim.time
+    expected = state.x_l + state.v_l * t + 0.5 * np.array([0, 0, params.gravity]) * t * t
+    np.testing.assert_allclose(st.x_l, expected, atol=1e-9)
 
 
 def test_runs_are_deterministic():

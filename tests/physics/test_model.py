@@ -9,7 +9,7 @@ from sim_bridge.physics import (
     SystemState,
     translational_accelerations,
 )
-from sim_bridge.physics.kernel import evaluate
+from sim_bridge.physics.kernel import LOAD_WIDTH, QUAD_WIDTH, evaluate
 from sim_bridge.physics.rotations import quat_to_matrix
 
 from .conftest import GRAVITY, make_quad
@@ -94,7 +94,7 @@ def test_full_kernel_derivative_matches_reference(n, rng):
     tensions = np.empty(n)
     scal, qp = params.packed()
     evaluate(state.to_vector(), state.motor_thrust, scal, qp, True, out, tensions,
-             np.empty((n, 3)))
+             np.empty((n + 1, 3)))
     L = params.cable_lengths
     x_q, v_q = state.quad_positions(L), state.quad_velocities(L)
     F_quads = np.empty((n, 3))
@@ -109,7 +109,7 @@ def test_full_kernel_derivative_matches_reference(n, rng):
     np.testing.assert_allclose(tensions, ref_T, atol=1e-9 * (1 + np.abs(ref_T).max()))
     # Rigid-body rotation: J omega' = tau - omega x J omega, tau from the quad-X geometry.
     for i, quad in enumerate(quads):
-        b = 6 + 17 * i
+        b = LOAD_WIDTH + QUAD_WIDTH * i
         wrench = quad.allocation @ state.motor_thrust[i]
         w = state.omega[i]
         expected = np.linalg.solve(quad.inertia, wrench[1:] - np.cross(w, quad.inertia @ w))
