@@ -88,12 +88,12 @@ def nominal_measurement(t: float, trajectory: Any, flat_model: Any, n: int,
 
 
 def warm_controller(make_cycle: Callable[[], ControlCycle], trajectory: Any, flat_model: Any,
-                    n: int, has_load: bool, period_s: float) -> None:
+                    n: int, has_load: bool, period_s: float, t0: float = 0.0) -> None:
     """Run a fresh control cycle (controller, latency prediction, logging maths) on the
-    nominal state; ``make_cycle`` must not share state with the run's."""
+    nominal state from ``t0``; ``make_cycle`` must not share state with the run's."""
     cycle = make_cycle()
     for k in range(WARM_CYCLES):
-        cycle.step(nominal_measurement(k * period_s, trajectory, flat_model, n, has_load))
+        cycle.step(nominal_measurement(t0 + k * period_s, trajectory, flat_model, n, has_load))
 
 
 def warm_plant(physics: Any, rate_loops: Sequence[Any], initial_state: Any,

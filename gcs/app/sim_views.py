@@ -14,10 +14,17 @@ import numpy as np
 
 from gcs.flatness.frame import tension_ratios
 from gcs.mission.schema import LinkFaultsSpec, MissionSpec
-from gcs.mission.views import hover_cable_directions, schedule, trajectory
+from gcs.mission.views import hover_cable_directions, pickup_plan, schedule, trajectory
 from sim_bridge.autopilot.rate_loop import RateLoopParams
 from sim_bridge.faults import LinkFaults, faults_per_direction
-from sim_bridge.physics import FreeState, PhysicsParams, QuadrotorParams, SystemState, hover_state
+from sim_bridge.physics import (
+    FreeState,
+    PhysicsParams,
+    QuadrotorParams,
+    SystemState,
+    hover_state,
+    load_ground_state,
+)
 from sim_bridge.physics.wind import GustParams
 
 
@@ -63,10 +70,14 @@ def rate_loop_params(spec: MissionSpec) -> list[RateLoopParams]:
 
 def initial_state(spec: MissionSpec, params: PhysicsParams | None = None
                   ) -> SystemState | FreeState:
-    """Airborne at x_ld(0) + offset, at rest, thrust balancing weight and cables."""
+    """Airborne at x_ld(0) + offset, at rest, thrust balancing weight and cables; for
+    ground to ground the load resting on the ground, the vehicles standing beside it."""
     params = params if params is not None else physics_params(spec)
-    start = trajectory(spec).jet(0.0)[0] + np.array(spec.initial.offset)
     yaw = np.array([v.yaw for v in spec.vehicles])
+    plan = pickup_plan(spec)
+    if plan is not None:  # the load on the ground, the vehicles standing beside it
+        return load_ground_state(params, plan.load_start, plan.stands, yaw)
+    start = trajectory(spec).jet(0.0)[0] + np.array(spec.initial.offset)
     if spec.load is None:
         n = spec.n
         quat = np.column_stack([np.cos(yaw / 2), np.zeros(n), np.zeros(n), np.sin(yaw / 2)])

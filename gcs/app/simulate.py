@@ -13,7 +13,6 @@ from pathlib import Path
 from typing import Any
 
 from gcs.clock import Clock, WallClock
-from gcs.control import make_controller
 from gcs.flatness import FlatModel
 from gcs.link.thrust_model import ThrustModel
 from gcs.mission import views as mission_views
@@ -21,7 +20,7 @@ from gcs.mission import write_mission
 from gcs.mission.preflight import flat_model
 from gcs.runner.cycle import ControlCycle
 from gcs.runner.latency import LatencyCompensator, ResponseModel
-from gcs.runner.metrics import compute_metrics, write_metrics
+from gcs.runner.metrics import compute_metrics, pickup_metrics, write_metrics
 from gcs.runner.monitor import SafetyLimits, SafetyMonitor
 from gcs.runner.recorder import Recorder
 from gcs.trajectory import Trajectory
@@ -72,17 +71,20 @@ def build_sim_views(spec: Any) -> SimViews:
                          "controller on board: cooplift fly (the in-process plant takes body "
                          "rates)")
     physics = sim_views.physics_params(spec)
-    trajectory = mission_views.trajectory(spec)
+    trajectory = mission_views.flown_reference(spec)
+    ground = spec.ground_to_ground is not None
     return SimViews(
         physics=physics,
         rate_loops=sim_views.rate_loop_params(spec),
         initial_state=sim_views.initial_state(spec, physics),
-        controller=make_controller(mission_views.controller_config(spec), trajectory),
+        controller=mission_views.mission_controller(spec, mission_views.controller_config(spec),
+                                                    trajectory),
         trajectory=trajectory,
         thrust_models=run_views.thrust_models(spec),
         limits=run_views.safety_limits(spec),
         response=run_views.response_model(spec),
-        flat_model=None if spec.load is None else flat_model(spec, believed=True),
+        # ground to ground: each vehicle's logged reference is the controller's own
+        flat_model=None if spec.load is None or ground else flat_model(spec, believed=True),
     )
 
 
@@ -124,15 +126,21 @@ def prepare_sim_kernels(spec: Any, views: SimViews) -> Any:
     """Compile or load the run's kernels on throw-away copies of its controller and plant
     (``gcs.app.kernels``), so that none compiles inside the timed loop."""
     has_load = spec.load is not None
+    nominal = views.flat_model if views.flat_model is not None or not has_load else \
+        flat_model(spec, believed=True)
 
     def make_cycle() -> ControlCycle:
         comp = LatencyCompensator(views.response) if views.response is not None else None
         return ControlCycle(copy.deepcopy(views.controller), views.trajectory,
                             views.thrust_models, None, None, comp, views.flat_model)
 
+    # ground to ground: the vehicles' own law first, the cooperative one from the lift
+    plan = getattr(views.controller, "plan", None)
+    starts = [0.0] if plan is None else [0.0, plan.starts["carry"]]
     return prepare(f"of {spec.name}", [
-        lambda: warm_controller(make_cycle, views.trajectory, views.flat_model, spec.n,
-                                has_load, 1.0 / spec.simulation.control_rate_hz)],
+        lambda t0=t0: warm_controller(make_cycle, views.trajectory, nominal, spec.n, has_load,
+                                      1.0 / spec.simulation.control_rate_hz, t0)
+        for t0 in starts],
         plant_beside=(views.physics, tuple(views.rate_loops), views.initial_state,
                       spec.controller.kind == IDEAL_THRUST_KIND))
 
@@ -150,14 +158,17 @@ def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = 
     recorder = Recorder(plant.n, csv_path, viewers)
     if out_dir is not None:
         write_mission(spec, out_dir / "mission.yaml")
-    monitor = SafetyMonitor(views.limits) if views.limits is not None else None
+    plan = getattr(views.controller, "plan", None)
+    monitor = (SafetyMonitor(views.limits, None if plan is None else plan.slack_expected)
+               if views.limits is not None else None)
     compensator = LatencyCompensator(views.response) if views.response is not None else None
     cycle = ControlCycle(views.controller, views.trajectory, views.thrust_models, recorder,
                          monitor, compensator, views.flat_model)
-    settings = LoopSettings(duration_s=spec.duration_s,
+    duration_s = spec.duration_s if plan is None else plan.duration
+    settings = LoopSettings(duration_s=duration_s,
                             control_rate_hz=spec.simulation.control_rate_hz,
                             ideal_thrust=kind == IDEAL_THRUST_KIND)
-    update, close = (_progress_bar(spec.duration_s, clock) if show_progress
+    update, close = (_progress_bar(duration_s, clock) if show_progress
                      else ((lambda _t: None), (lambda: None)))
     try:
         result = run_closed_loop(plant, cycle, settings, clock, progress=update)
@@ -172,6 +183,8 @@ def simulate(spec: Any, views: SimViews, out_dir: Path | None, *, plots: bool = 
     metrics["kernels_prepare_s"] = round(prepared.wall_s, 3)
     metrics["completed"] = result.completed
     metrics["abort_reason"] = result.abort_reason
+    if plan is not None:
+        metrics.update(pickup_metrics(plan, recorder, views.controller.phase_log))
     if out_dir is not None:
         write_metrics(out_dir / "metrics.json", metrics)
         if plots:

@@ -116,9 +116,21 @@ class FreeFlyingLaw:
             Td = np.zeros(n)
             qd = np.zeros((n, 3))
             qjets = np.zeros((n, 3, 3))
+        return self.track(st, X, xQd, Td, qd, qjets)
+
+    def track(self, st: ControllerState, X: np.ndarray, xQd: np.ndarray, Td: np.ndarray,
+              qd: np.ndarray, qjets: np.ndarray, extra: np.ndarray | None = None
+              ) -> ControlOutput:
+        """Each vehicle on its own position reference ``xQd`` ((n, 4, 3): x_Qd^(0..3));
+        ``extra`` ((n, 2, 3), or None) is a known force the thrust must add, with its
+        derivative (a cable's pull the vehicle holds against). ``X`` (the load's or the
+        formation's jet), ``Td``, ``qd``, ``qjets`` are only reported."""
+        t = st.t
         g = self.gains
         v_pos = position_law(xQd, st.x_Q, st.v_Q, self.mQ, self.config.gravity, g.k_x, g.k_v,
                              self.weight_share, self._f)
+        if extra is not None:
+            self._f += extra
         if self._observer is not None:  # f* = m (g e3 - a_d) + d^ (gcs.control.disturbance)
             self._f[:, 0] += self._observer.update(t, st.v_Q, st.R, self._thrust)
         thrust_direction(self._f, self._rstar, self._rsdot, self._Tstar)

@@ -14,7 +14,8 @@ def predict(state: ControllerState, dt: float, *, load_mass: float | None,
             quad_masses: np.ndarray, cable_lengths: np.ndarray | None, gravity: float,
             thrust_n: np.ndarray | None = None, body_rates: np.ndarray | None = None,
             thrust_vectors: np.ndarray | None = None, substeps: int = 2) -> ControllerState:
-    """Integrate model (3) (free quads when ``load_mass`` is None) for ``dt`` s.
+    """Integrate model (3) (free quads when ``load_mass`` is None: a load in ``state``
+    then moves on at its measured velocity) for ``dt`` s.
 
     The command is held: either ``thrust_vectors`` (n, 3) T_Qi r_Qi (ideal thrust,
     attitude unchanged), or ``thrust_n`` (n,) N with the attitude turning at
@@ -43,8 +44,13 @@ def predict(state: ControllerState, dt: float, *, load_mass: float | None,
             a = [gravity * E3[None, :] - fk / mQ[:, None] for fk in f]
             x = x + h * v + h * h / 6 * (a[0] + 2 * a[1])
             v = v + h / 6 * (a[0] + 4 * a[1] + a[2])
-        return ControllerState.trusted(state.t + dt, R_new, state.omega, None, None, None,
-                                       None, x, v)
+        if not state.has_load:
+            return ControllerState.trusted(state.t + dt, R_new, state.omega, None, None, None,
+                                           None, x, v)
+        # a load on slack cables (a ground-to-ground phase): it goes on as measured
+        return ControllerState.trusted(state.t + dt, R_new, state.omega,
+                                       state.x_l + dt * state.v_l, state.v_l, state.q,
+                                       state.dq, x, v)
     l = np.asarray(cable_lengths, dtype=float)
     x_l, v_l, q, dq, x_Q, v_Q, R_new = predict_state(
         state.x_l, state.v_l, state.q, state.dq, state.R, thrust, rates, f_fixed, ideal,

@@ -3,7 +3,8 @@
 Top-level sections: ``vehicles``, ``load``, ``controller``, ``schedule`` (flat
 outputs), ``trajectory``, ``duration_s``, ``initial``, ``safety``, ``simulation``,
 and the ground-station sections ``connections``, ``end``, ``monitor``, ``abort``,
-``bridge``, ``faults`` (optional, with defaults; no faults by default). Profiles
+``bridge``, ``faults`` (optional, with defaults; no faults by default), and
+``ground_to_ground`` (a load picked up from and set down on the ground). Profiles
 named by string are resolved by ``gcs.mission.loader`` before this schema sees the data.
 """
 
@@ -18,6 +19,7 @@ from gcs.control.params import ControllerKind
 
 from .airframe import AirframeSpec, LoadSpec
 from .ground import AbortSpec, BridgeSpec, ConnectionsSpec, EndSpec, MonitorSpec
+from .pickup import GroundToGroundSpec
 from .types import (
     STANDARD_GRAVITY,
     Angle,
@@ -281,6 +283,7 @@ class MissionSpec(Section):
     abort: AbortSpec = Field(default_factory=AbortSpec)
     bridge: BridgeSpec = Field(default_factory=BridgeSpec)
     faults: FaultsSpec = Field(default_factory=FaultsSpec)
+    ground_to_ground: GroundToGroundSpec | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> MissionSpec:
@@ -301,13 +304,24 @@ class MissionSpec(Section):
                 if any(v.formation_offset):
                     raise ValueError(f"vehicles[{i}].formation_offset: only without a load "
                                      "(with one, the cable angles place the vehicles)")
-        if self.initial.ground_start and n > 1:
+        if self.ground_to_ground is not None:
+            if self.load is None or kind not in ("cooperative", "single-slung-load"):
+                raise ValueError("ground_to_ground: needs a load and controller.kind "
+                                 "'cooperative' or 'single-slung-load'")
+            if self.controller.setpoint_mode != "rates":
+                raise ValueError("ground_to_ground: flies with controller.setpoint_mode "
+                                 "'rates'")
+            if self.initial.ground_start or any(self.initial.offset):
+                raise ValueError("ground_to_ground: starts on the ground by itself; leave "
+                                 "initial.ground_start and initial.offset unset")
+        elif self.initial.ground_start and n > 1:
             # check, sim and fly agree: the lifecycle takes off one vehicle from the
             # ground; a formation's take-off is not built yet
             raise ValueError(f"initial.ground_start: one vehicle only, got {n} (a formation "
                              "starts airborne)")
         if self.initial.ground_start and self.load is not None:
-            raise ValueError("initial.ground_start: only load-free missions start on the ground")
+            raise ValueError("initial.ground_start: a mission with a load starts on the "
+                             "ground with a ground_to_ground section")
         if self.load is None:
             if kind != "free-flying-quad":
                 raise ValueError(f"load: required by controller.kind {kind!r} "

@@ -10,18 +10,24 @@ latency compensation, link faults) are ``gcs.app.views``.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from gcs.control import (
+    Controller,
     ControllerConfig,
     CooperativeGains,
     FlatOutputSchedule,
     FreeFlyingGains,
     LoadModel,
     VehicleModel,
+    make_controller,
 )
+from gcs.control.freeflying import FreeFlyingLaw
 from gcs.control.params import FREE_FLYING_KINDS
+from gcs.control.pickup import GroundToGroundController, PickupPlan, PickupTiming, plan_pickup
+from gcs.flatness.frame import tension_ratios
 from gcs.trajectory import Circle, Helix, Hover, Trajectory
 
 from .schema import CircleSpec, HelixSpec, MissionSpec
@@ -125,3 +131,60 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
         inner_loop_law=c.inner_loop_law,
         gravity=spec.simulation.gravity,
     )
+
+
+# --- ground to ground (gcs.control.pickup) ----------------------------------------------
+def pickup_plan(spec: MissionSpec) -> PickupPlan | None:
+    """The ground-to-ground timeline of a mission with that section (else None)."""
+    g = spec.ground_to_ground
+    if g is None:
+        return None
+    sched = schedule(spec)
+    shares = tension_ratios(sched.beta, sched.cable_azimuths(), sched.min_tension_share)
+    timing = PickupTiming(
+        climb_speed_mps=g.climb_speed_mps, takeoff_s=g.takeoff_s,
+        tension_ramp_s=g.tension_ramp_s, lift_speed_mps=g.lift_speed_mps, lift_s=g.lift_s,
+        setdown_s=g.setdown_s, touchdown_speed_mps=g.touchdown_speed_mps,
+        release_s=g.release_s, land_s=g.land_s)
+    return plan_pickup(trajectory(spec), spec.duration_s, hover_cable_directions(spec),
+                       [v.cable_length for v in spec.vehicles],
+                       shares * spec.load.mass * spec.simulation.gravity, g.stand_ratio,
+                       g.target, timing)
+
+
+def flight_duration(spec: MissionSpec) -> float:
+    """Seconds a run flies: ``duration_s``, or the whole ground-to-ground timeline."""
+    plan = pickup_plan(spec)
+    return spec.duration_s if plan is None else plan.duration
+
+
+def vehicle_phase_config(spec: MissionSpec) -> ControllerConfig:
+    """The vehicles' own position loop for the ground-to-ground phases without the
+    cooperative law: the mission's vehicles and heading, no load, its own gains."""
+    base = controller_config(spec)
+    g, c = spec.ground_to_ground, spec.controller.gains
+    vehicles = tuple(replace(v, cable_length=None) for v in base.vehicles)
+    return replace(base, kind="free-flying-quad", vehicles=vehicles, load=None,
+                   gains=FreeFlyingGains(k_x=g.vehicle_k_x, k_v=g.vehicle_k_v, k_Q=c.k_Q,
+                                         k_yaw=c.k_yaw),
+                   schedule=FlatOutputSchedule(beta=(0.0,) * spec.n, yaw=base.schedule.yaw,
+                                               cables=spec.n == 1),
+                   prediction_horizon_s=0.0)
+
+
+def mission_controller(spec: MissionSpec, config: ControllerConfig,
+                       reference: Trajectory) -> Controller | GroundToGroundController:
+    """The controller a run flies on ``reference``: ``config``'s, or for a ground-to-ground
+    mission that one inside the plan (``reference`` is then the plan's load reference)."""
+    plan = pickup_plan(spec)
+    if plan is None:
+        return make_controller(config, reference)
+    vehicle_law = FreeFlyingLaw(vehicle_phase_config(spec), plan.load_reference)
+    return GroundToGroundController(make_controller(config, plan.load_reference),
+                                    vehicle_law, plan)
+
+
+def flown_reference(spec: MissionSpec) -> Trajectory:
+    """The load's reference over the whole run (the plan's for ground to ground)."""
+    plan = pickup_plan(spec)
+    return trajectory(spec) if plan is None else plan.load_reference

@@ -117,10 +117,12 @@ class LatencyCompensator:
         self._rotor: np.ndarray | None = None
 
     def set_load_mass(self, mass: float | None) -> None:
-        """The controller's current belief of the load mass (it may estimate it)."""
-        if mass is not None and self.model.load_mass is not None \
-                and mass != self.model.load_mass:
-            self.model = replace(self.model, load_mass=float(mass))
+        """The controller's current belief of the load mass (it may estimate it); None
+        for a mission with a load: the vehicles fly free of it now (its cables slack,
+        before a pick-up or after a release), and are predicted so."""
+        if self._l is None or mass == self.model.load_mass:
+            return
+        self.model = replace(self.model, load_mass=None if mass is None else float(mass))
 
     def predict(self, state: ControllerState, delay: LinkDelay | None = None
                 ) -> ControllerState:

@@ -103,3 +103,36 @@ def link_timing(data: np.ndarray, col: Any, n: int) -> dict[str, list[float | No
 def write_metrics(path: Path, metrics: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(metrics, indent=2, sort_keys=False) + "\n", encoding="utf-8")
+
+
+def pickup_metrics(plan: Any, recorder: Recorder, phase_log: list[tuple[float, str]]
+                   ) -> dict[str, Any]:
+    """A ground-to-ground run's own figures (``gcs.control.pickup``): where the load was
+    set down against the target, its speed at touch-down, the peak tension of the
+    pick-up and lift against each cable's hover share, the closest two vehicles came,
+    and the phases in the order they were entered."""
+    from gcs.control.pickup import touchdown_speed
+
+    data = recorder.array()
+    col = recorder.header.index
+    n = recorder.n
+    out: dict[str, Any] = {"phases": [{"t": round(t, 6), "phase": p} for t, p in phase_log],
+                           "set_down_error_m": None, "touchdown_speed_mps": None,
+                           "peak_pickup_tension_ratio": None, "min_separation_m": None}
+    if data.shape[0] == 0:
+        return out
+    t = data[:, col("t")]
+    x_l = data[:, [col(f"x_l_{a}") for a in "xyz"]]
+    if t[-1] >= plan.starts["landed"]:
+        out["set_down_error_m"] = float(np.linalg.norm(x_l[-1] - plan.load_target))
+    out["touchdown_speed_mps"] = touchdown_speed(t, x_l[:, 2], plan.starts["setdown"])
+    lifting = (t >= plan.starts["pickup"]) & (t < plan.starts["carry"])
+    tensions = data[:, [col(f"T_{i}") for i in range(n)]][lifting]
+    if tensions.size and np.any(np.isfinite(tensions)):
+        out["peak_pickup_tension_ratio"] = float(np.nanmax(tensions / plan.hover_tensions))
+    if n > 1:
+        x_q = np.stack([data[:, [col(f"x_Q_{i}_{a}") for a in "xyz"]] for i in range(n)], 1)
+        gaps = [np.linalg.norm(x_q[:, i] - x_q[:, j], axis=1).min()
+                for i in range(n) for j in range(i + 1, n)]
+        out["min_separation_m"] = float(min(gaps))
+    return out

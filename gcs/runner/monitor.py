@@ -7,6 +7,7 @@ value and the time; the runner aborts on it (``sim`` exit code 1).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -40,8 +41,14 @@ GROUND_FENCE_MARGIN_M = 0.5  # below a standing vehicle: estimator noise, a boun
 
 
 class SafetyMonitor:
-    def __init__(self, limits: SafetyLimits) -> None:
+    """``check`` every cycle. ``slack_expected(t)``: whether the mission expects slack
+    cables at t (a ground-to-ground mission before the lift and after the set-down), when
+    the tension limit does not apply."""
+
+    def __init__(self, limits: SafetyLimits,
+                 slack_expected: Callable[[float], bool] | None = None) -> None:
         self.limits = limits
+        self.slack_expected = slack_expected
         self._saturated_since: dict[int, float] = {}
         fenced = limits.geofence_min is not None and limits.geofence_max is not None
         self._fence_lo = tuple(limits.geofence_min) if fenced else None
@@ -67,7 +74,8 @@ class SafetyMonitor:
         lim = self.limits
         t = m.t
         # plain floats: n is small and this runs every cycle
-        if m.tensions is not None:
+        if m.tensions is not None and not (self.slack_expected is not None
+                                            and self.slack_expected(t)):
             for i, T in enumerate(m.tensions.tolist()):
                 if T < lim.min_tension_n:
                     return (f"cable {i}: tension {T:.3f} N below the minimum "

@@ -19,10 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcs.trajectory import JET_ORDER, Trajectory
-
-_DEG = 2 * (JET_ORDER + 1) - 1  # 11: both ends fix the jet up to the 5th derivative
-_SAMPLES = 200  # speed samples along a candidate segment
+from gcs.trajectory import Trajectory
+from gcs.trajectory.segments import rest_jet, timed_segment
 
 
 @dataclass(frozen=True)
@@ -44,25 +42,6 @@ class TakeoffParams:
             raise ValueError(f"takeoff.growth: must be > 1, got {self.growth!r}")
 
 
-def _derivative_rows(u: float) -> np.ndarray:
-    """(JET_ORDER + 1, _DEG + 1): d^k/du^k of [1, u, ..., u^_DEG] at u."""
-    rows = np.zeros((JET_ORDER + 1, _DEG + 1))
-    for k in range(JET_ORDER + 1):
-        for j in range(k, _DEG + 1):
-            rows[k, j] = math.perm(j, k) * u ** (j - k)
-    return rows
-
-
-def _segment(x0: np.ndarray, end_jet: np.ndarray, T: float) -> np.ndarray:
-    """Coefficients (_DEG + 1, 3) of p(u), u = t / T in [0, 1]."""
-    scale = np.array([T ** k for k in range(JET_ORDER + 1)])[:, None]
-    start = np.zeros((JET_ORDER + 1, 3))
-    start[0] = x0
-    A = np.vstack([_derivative_rows(0.0), _derivative_rows(1.0)])
-    b = np.vstack([start * scale, end_jet * scale])
-    return np.linalg.solve(A, b)
-
-
 class AnchoredTrajectory:
     """``Trajectory``: the take-off segment from ``x0``, then ``reference`` (shifted)."""
 
@@ -76,25 +55,12 @@ class AnchoredTrajectory:
         end = np.asarray(reference.jet(0.0), dtype=float)
         p = self.params
         bound = max(p.max_speed, float(np.linalg.norm(end[1])))  # the reference's own speed
-        T = p.min_duration_s
-        while True:
-            coeffs = _segment(self.x0, end, T)
-            if self._peak_speed(coeffs, T) <= bound or T >= p.max_duration_s:
-                break
-            T = min(T * p.growth, p.max_duration_s)
-        self.takeoff_s = T
-        self._coeffs = coeffs
-        self.duration = T + float(getattr(reference, "duration", math.inf))
-
-    @staticmethod
-    def _peak_speed(coeffs: np.ndarray, T: float) -> float:
-        us = np.linspace(0.0, 1.0, _SAMPLES)
-        d1 = np.array([_derivative_rows(u)[1] for u in us]) @ coeffs / T
-        return float(np.max(np.linalg.norm(d1, axis=1)))
+        self._segment = timed_segment(rest_jet(self.x0), end, bound, p.min_duration_s,
+                                      p.growth, p.max_duration_s)
+        self.takeoff_s = self._segment.duration
+        self.duration = self.takeoff_s + float(getattr(reference, "duration", math.inf))
 
     def jet(self, t: float) -> np.ndarray:
         if t >= self.takeoff_s:
             return np.asarray(self.reference.jet(t - self.takeoff_s), dtype=float)
-        u = max(t, 0.0) / self.takeoff_s
-        scale = np.array([self.takeoff_s ** -k for k in range(JET_ORDER + 1)])[:, None]
-        return _derivative_rows(u) @ self._coeffs * scale
+        return self._segment.jet(max(t, 0.0))
