@@ -24,10 +24,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from gcs.clock import WallClock
-from gcs.control import make_controller
 from gcs.exit_codes import ExitCode
 from gcs.link import GroundLink, LinkError
-from gcs.mission import MissionSpec, write_mission
+from gcs.mission import MissionSpec, views, write_mission
+from gcs.mission.preflight import flat_model
 from gcs.runner.abort import AbortSettings
 from gcs.runner.cycle import ControlCycle
 from gcs.runner.events import EventLog
@@ -35,7 +35,7 @@ from gcs.runner.fly_monitors import FlyMonitor, FlyMonitorSettings
 from gcs.runner.interrupts import CtrlC
 from gcs.runner.latency import LatencyCompensator
 from gcs.runner.lifecycle import FlightRunner, FlyPlan, FlyResult, Phase
-from gcs.runner.metrics import compute_metrics, write_metrics
+from gcs.runner.metrics import compute_metrics, pickup_metrics, write_metrics
 from gcs.runner.monitor import SafetyMonitor
 from gcs.runner.pacing import LockstepPacer, WallPacer
 from gcs.runner.recorder import Recorder
@@ -94,7 +94,8 @@ class FlyOutcome:
 
 def make_plan(spec: MissionSpec, fv: FlyViews, **overrides: Any) -> FlyPlan:
     kw: dict[str, Any] = dict(
-        mission=spec.name, n=spec.n, has_load=spec.load is not None, duration_s=spec.duration_s,
+        mission=spec.name, n=spec.n, has_load=spec.load is not None,
+        duration_s=views.flight_duration(spec), ground_to_ground=spec.ground_to_ground is not None,
         control_period_s=1.0 / spec.simulation.control_rate_hz, end_action=spec.end.action,
         abort=AbortSettings(action=spec.abort.action),
         feasibility_problem=fv.feasibility_problem, telemetry_rates_hz=telemetry_rates(spec))
@@ -106,9 +107,11 @@ def cycle_factory(fv: FlyViews, recorder: Recorder) -> Callable[[object, bool], 
     """Fresh controller per call; the recording cycle also runs the safety monitor."""
 
     def make(trajectory: object, recording: bool) -> ControlCycle:
-        controller = make_controller(fv.controller_config, trajectory)
+        controller = views.mission_controller(fv.spec, fv.controller_config, trajectory)
         comp = LatencyCompensator(fv.response) if fv.response is not None else None
-        monitor = SafetyMonitor(fv.limits) if recording else None
+        plan = getattr(controller, "plan", None)
+        monitor = (SafetyMonitor(fv.limits, None if plan is None else plan.slack_expected)
+                   if recording else None)
         return ControlCycle(controller, trajectory, fv.thrust_models,
                             recorder if recording else None, monitor, comp, fv.flat_model,
                             attitude_mode=fv.spec.controller.setpoint_mode == "attitude")
@@ -191,8 +194,11 @@ def prepare_fly_kernels(spec: MissionSpec, fv: FlyViews, embedded_thread: bool) 
     runs in this process) before any link opens: a ground station busy compiling does
     not look at its links while the vehicles' clocks run."""
     make = cycle_factory(fv, Recorder(spec.n, None))
+    has_load = spec.load is not None
+    nominal = fv.flat_model if fv.flat_model is not None or not has_load else \
+        flat_model(spec, believed=True)  # ground to ground: the nominal states to warm on
     warmers = [lambda: warm_controller(lambda: make(fv.trajectory, False), fv.trajectory,
-                                       fv.flat_model, spec.n, spec.load is not None,
+                                       nominal, spec.n, has_load,
                                        1.0 / spec.simulation.control_rate_hz)]
     plant = (fv.physics, fv.rate_loops, fv.initial_state) if embedded_thread else None
     return prepare(f"of {spec.name}", warmers, plant_beside=plant)
@@ -277,6 +283,9 @@ def fly(spec: MissionSpec, fv: FlyViews, options: FlyOptions) -> FlyOutcome:
                    kernels_prepare_s=round(prepared.wall_s, 3),
                    pacing={"cycles": pacer.stats.cycles, "late": pacer.stats.late,
                            "stalls": pacer.stats.stalls, "partial": pacer.stats.partial})
+    controller = None if runner.fly_cycle is None else runner.fly_cycle.controller
+    if getattr(controller, "plan", None) is not None:
+        metrics.update(pickup_metrics(controller.plan, recorder, controller.phase_log))
     if rig is not None:
         metrics["link_faults"] = rig.counters()
         events.emit(runner.now(), "link_faults", **metrics["link_faults"])

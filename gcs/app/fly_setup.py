@@ -94,12 +94,13 @@ def fly_views(spec: MissionSpec) -> FlyViews:
         raise ValueError(f"controller.kind: {IDEAL_THRUST_KIND!r} applies thrust vectors "
                          "directly; only 'cooplift sim' can run it")
     report = preflight(spec)
+    ground = spec.ground_to_ground is not None  # each vehicle's reference: the controller's
     return FlyViews(
         spec=spec, controller_config=views.controller_config(spec),
-        trajectory=views.trajectory(spec), thrust_models=run_views.thrust_models(spec),
+        trajectory=views.flown_reference(spec), thrust_models=run_views.thrust_models(spec),
         limits=run_views.safety_limits(spec), response=run_views.response_model(spec),
         feasibility_problem=None if report.feasible else report.first_violation,
-        flat_model=None if spec.load is None else flat_model(spec, believed=True))
+        flat_model=None if spec.load is None or ground else flat_model(spec, believed=True))
 
 
 # PX4 onboard-link streams fly does not read (-1 stops them on that link only); the
@@ -139,7 +140,7 @@ def bridge_setup(spec: MissionSpec, fv: FlyViews, ports: Ports = Ports()) -> tup
 
     b = spec.bridge
     key = read_signing_key(b.signing_key_file)
-    ground = spec.initial.ground_start
+    ground = spec.initial.ground_start or spec.ground_to_ground is not None
     aps = tuple(
         AutopilotConfig(sysid=b.sysid_start + i, instance=i, host=ports.host,
                         offboard_port=ports.vehicle_base + i,

@@ -88,12 +88,17 @@ def nominal_measurement(t: float, trajectory: Any, flat_model: Any, n: int,
 
 
 def warm_controller(make_cycle: Callable[[], ControlCycle], trajectory: Any, flat_model: Any,
-                    n: int, has_load: bool, period_s: float, t0: float = 0.0) -> None:
+                    n: int, has_load: bool, period_s: float) -> None:
     """Run a fresh control cycle (controller, latency prediction, logging maths) on the
-    nominal state from ``t0``; ``make_cycle`` must not share state with the run's."""
+    nominal state; ``make_cycle`` must not share state with the run's. A ground-to-ground
+    controller (one with a ``plan``) is run from the start and from its carry's start
+    too: the cooperative law first flies there, and must not compile in flight."""
     cycle = make_cycle()
-    for k in range(WARM_CYCLES):
-        cycle.step(nominal_measurement(t0 + k * period_s, trajectory, flat_model, n, has_load))
+    plan = getattr(cycle.controller, "plan", None)
+    for t0 in [0.0] if plan is None else [0.0, plan.starts["carry"]]:
+        for k in range(WARM_CYCLES):
+            cycle.step(nominal_measurement(t0 + k * period_s, trajectory, flat_model, n,
+                                           has_load))
 
 
 def warm_plant(physics: Any, rate_loops: Sequence[Any], initial_state: Any,

@@ -127,20 +127,16 @@ def prepare_sim_kernels(spec: Any, views: SimViews) -> Any:
     (``gcs.app.kernels``), so that none compiles inside the timed loop."""
     has_load = spec.load is not None
     nominal = views.flat_model if views.flat_model is not None or not has_load else \
-        flat_model(spec, believed=True)
+        flat_model(spec, believed=True)  # ground to ground: the nominal states to warm on
 
     def make_cycle() -> ControlCycle:
         comp = LatencyCompensator(views.response) if views.response is not None else None
         return ControlCycle(copy.deepcopy(views.controller), views.trajectory,
                             views.thrust_models, None, None, comp, views.flat_model)
 
-    # ground to ground: the vehicles' own law first, the cooperative one from the lift
-    plan = getattr(views.controller, "plan", None)
-    starts = [0.0] if plan is None else [0.0, plan.starts["carry"]]
     return prepare(f"of {spec.name}", [
-        lambda t0=t0: warm_controller(make_cycle, views.trajectory, nominal, spec.n, has_load,
-                                      1.0 / spec.simulation.control_rate_hz, t0)
-        for t0 in starts],
+        lambda: warm_controller(make_cycle, views.trajectory, nominal, spec.n, has_load,
+                                1.0 / spec.simulation.control_rate_hz)],
         plant_beside=(views.physics, tuple(views.rate_loops), views.initial_state,
                       spec.controller.kind == IDEAL_THRUST_KIND))
 

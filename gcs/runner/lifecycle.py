@@ -66,6 +66,7 @@ class FlightRunner:
         self.result: FlyResult | None = None
         self.hold_cycle: ControlCycle | None = None
         self.fly_cycle: ControlCycle | None = None
+        self._phases_told = 0
         self.pending: list[tuple[int, PendingCommand]] = []
         self._entered = self.t0
         self.abort_seq: AbortSequence | None = None
@@ -195,7 +196,10 @@ class FlightRunner:
             self.start_abort(f"controller failed at tau = {tau:.3f} s: {exc}")
             return
         reason = res.abort if check else None
-        if check and reason is None:
+        plan = getattr(cycle.controller, "plan", None)  # ground to ground
+        if check and plan is not None:
+            self._tell_phases(cycle.controller.phase_log)
+        if check and reason is None and not (plan is not None and plan.slack_expected(tau)):
             reason = self.monitor.check_cables(
                 tau, m, res.output.desired_tensions if self.plan.has_load else None,
                 [v.name for v in self.link.vehicles])
@@ -209,6 +213,12 @@ class FlightRunner:
                                            attitude):
                 ticked.add(i)
                 self.setpoints_sent += 1
+
+    def _tell_phases(self, log: list[tuple[float, str]]) -> None:
+        """A ground-to-ground controller's phases, as events, once each."""
+        for tau, phase in log[self._phases_told:]:
+            self.events.emit(self.now(), "mission_phase", phase=phase, tau=round(tau, 6))
+        self._phases_told = len(log)
 
     def stream_hold(self, m: Measurements, ticked: set[int]) -> None:
         if self.hold_cycle is None:

@@ -49,7 +49,7 @@ class FlyPlan:
     mission: str
     n: int
     has_load: bool
-    duration_s: float
+    duration_s: float  # the reference's (a ground-to-ground mission's whole timeline)
     control_period_s: float
     end_action: str = "hold"
     abort: AbortSettings = field(default_factory=AbortSettings)
@@ -65,6 +65,7 @@ class FlyPlan:
     takeoff: TakeoffParams = field(default_factory=TakeoffParams)
     telemetry_rates_hz: dict[str, float] = field(default_factory=dict)
     max_wall_s: float | None = None
+    ground_to_ground: bool = False  # the vehicles take off, pick up, set down and land
 
 
 @dataclass

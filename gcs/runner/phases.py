@@ -60,10 +60,21 @@ def preflight(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) 
                        f"below {plan.min_battery:.0%}")
             return
     grounded = [v.index for v in vehicles if not v.armed]
-    if grounded:
+    if grounded and plan.ground_to_ground:
+        # every vehicle stands beside the load; the plan's own take-off lifts them
+        still = [i for i in range(plan.n) if _standing_still(run, m, now, i)]
+        if len(still) < plan.n:
+            if waited >= plan.preflight_timeout_s:
+                moving = [vehicles[i].name for i in range(plan.n) if i not in still]
+                run.finish(ExitCode.FAILED, f"preflight: {', '.join(moving)} on the ground but "
+                           "the position estimate still moves: the EKF has not settled")
+            return
+        run.standing_z = [float(z) for z in m.x_Q[:, 2]]  # the fence takes them in
+    elif grounded:
         if plan.has_load:
             run.finish(ExitCode.FAILED, "preflight: vehicles "
-                       f"{grounded} are disarmed; a load mission starts airborne")
+                       f"{grounded} are disarmed; a load mission starts airborne (or from "
+                       "the ground with a ground_to_ground section)")
             return
         if plan.n != 1:
             run.finish(ExitCode.FAILED, "preflight: a take-off from the ground is "
