@@ -314,14 +314,14 @@ class MissionSpec(Section):
             if self.initial.ground_start or any(self.initial.offset):
                 raise ValueError("ground_to_ground: starts on the ground by itself; leave "
                                  "initial.ground_start and initial.offset unset")
+        elif self.initial.ground_start and self.load is not None:
+            raise ValueError("initial.ground_start: a mission with a load starts on the "
+                             "ground with a ground_to_ground section")
         elif self.initial.ground_start and n > 1:
             # check, sim and fly agree: the lifecycle takes off one vehicle from the
             # ground; a formation's take-off is not built yet
             raise ValueError(f"initial.ground_start: one vehicle only, got {n} (a formation "
                              "starts airborne)")
-        if self.initial.ground_start and self.load is not None:
-            raise ValueError("initial.ground_start: a mission with a load starts on the "
-                             "ground with a ground_to_ground section")
         if self.load is None:
             if kind != "free-flying-quad":
                 raise ValueError(f"load: required by controller.kind {kind!r} "

@@ -1,0 +1,42 @@
+"""The ``ground_to_ground`` section: what it needs, in one line each."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from gcs.mission import MissionError, load_mission
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _variant(tmp_path: Path, name: str, **changes: object) -> Path:
+    raw = yaml.safe_load((ROOT / "mission_configs" / f"{name}.yaml").read_text())
+    raw.update(changes)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+@pytest.mark.parametrize("changes,expected", [
+    ({"load": None, "controller": {"kind": "free-flying-quad"}, "schedule": None},
+     "ground_to_ground: needs a load"),
+    ({"initial": {"ground_start": True}}, "leave initial.ground_start"),
+    ({"initial": {"offset": [1.0, 0.0, 0.0]}}, "initial.offset"),
+    ({"ground_to_ground": {"touchdown_speed_mps": 0.5}}, "touchdown_speed_mps"),
+    ({"ground_to_ground": {"stand_ratio": 1.2}}, "stand_ratio"),
+])
+def test_a_bad_ground_to_ground_mission_is_one_line(tmp_path: Path, changes: dict,
+                                                    expected: str) -> None:
+    path = _variant(tmp_path, "paper-ground-to-ground", **changes)
+    with pytest.raises(MissionError) as info:
+        load_mission(path)
+    assert expected in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_load_mission_starts_on_the_ground_only_with_the_section(tmp_path: Path) -> None:
+    path = _variant(tmp_path, "paper-circle", initial={"ground_start": True})
+    with pytest.raises(MissionError, match="with a ground_to_ground section"):
+        load_mission(path)

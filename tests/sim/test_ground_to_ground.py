@@ -1,0 +1,79 @@
+"""Ground-to-ground missions in ``cooplift sim``: the load picked up from the ground and
+set down again (gcs.control.pickup on the hybrid plant), held to the issue's marks:
+the load back on the ground at the target within 5 cm, touching down at 0.3 m/s or
+less, the pick-up's peak tension at most 1.5 hover shares, no two vehicles closer than
+their rotors allow, every phase entered in order."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from sim_helpers import mission, run
+
+from gcs.control.pickup import PHASES, smoothstep
+from gcs.mission import views
+
+MISSIONS = ("paper-ground-to-ground", "three-quad-pickup", "four-quad-pickup")
+
+
+@pytest.mark.parametrize("name", MISSIONS)
+def test_a_ground_to_ground_mission_meets_its_marks(name: str) -> None:
+    spec = mission(name)
+    out = run(spec)
+    m = out.metrics
+    assert m["completed"], m["abort_reason"]
+    assert m["set_down_error_m"] < 0.05
+    assert 0.0 < m["touchdown_speed_mps"] <= 0.3
+    assert m["peak_pickup_tension_ratio"] <= 1.5
+    assert [p["phase"] for p in m["phases"]] == list(PHASES)
+    footprint = spec.vehicles[0].airframe.arm_length + spec.vehicles[0].airframe.rotor_radius
+    assert m["min_separation_m"] > 2 * footprint + spec.safety.separation_margin_m
+    # the load rests at the target and every vehicle stands on the ground beside it
+    data = out.recorder.array()
+    col = out.recorder.header.index
+    plan = views.pickup_plan(spec)
+    np.testing.assert_allclose(data[-1, [col(f"x_l_{a}") for a in "xyz"]], plan.load_target,
+                               atol=0.05)
+    for i in range(spec.n):
+        x_q = data[-1, [col(f"x_Q_{i}_{a}") for a in "xyz"]]
+        assert abs(x_q[2]) < 1e-9
+        assert np.linalg.norm(x_q - plan.load_target) < spec.vehicles[i].cable_length
+
+
+def test_the_load_leaves_the_ground_only_once_the_cables_carry_it() -> None:
+    """Through the tension ramp the load stays on the ground; it rises only on the lift
+    segment (no snap: the tension ramp is a smoothstep, the lift starts at rest)."""
+    spec = mission("paper-ground-to-ground")
+    out = run(spec)
+    data = out.recorder.array()
+    col = out.recorder.header.index
+    t, z = data[:, col("t")], data[:, col("x_l_z")]
+    plan = views.pickup_plan(spec)
+    before = t < plan.starts["lift"]
+    # resting: at most a hop of micrometres as the last of its weight goes to the cables
+    assert np.all(np.abs(z[before]) < 1e-4)
+    tension = data[:, [col("T_0"), col("T_1")]]
+    p0, p1 = plan.starts["pickup"], plan.starts["lift"]
+    # the ramp in: a nearly unloaded rigid cable chatters (slack and taut by turns) at
+    # its start, so the means over its first and last half seconds are compared
+    first = (t >= p0) & (t < p0 + 0.5)
+    last = (t >= p1 - 0.5) & (t < p1)
+    assert np.all(tension[first].mean(axis=0) < 0.2 * plan.hover_tensions)
+    assert np.all(tension[last].mean(axis=0) > 0.8 * plan.hover_tensions)
+    ramp = (t >= p0) & (t < plan.starts["carry"])
+    assert np.all(tension[ramp] <= 1.5 * plan.hover_tensions)
+    assert smoothstep(0.0) == (0.0, 0.0) and smoothstep(1.0) == (1.0, 0.0)
+
+
+def test_the_plan_puts_the_vehicles_within_reach_of_the_load() -> None:
+    for name in MISSIONS:
+        spec = mission(name)
+        plan = views.pickup_plan(spec)
+        lengths = np.array([v.cable_length for v in spec.vehicles])
+        for stand, land in zip(plan.stands, plan.landings, strict=True):
+            assert stand[2] == 0.0
+        assert np.all(np.linalg.norm(plan.stands - plan.load_start, axis=1) < lengths)
+        assert np.all(np.linalg.norm(plan.landings[:, :2] - plan.load_target[:2], axis=1)
+                      < lengths)
+        starts = [plan.starts[p] for p in PHASES]
+        assert starts == sorted(starts) and plan.duration > starts[-1]
