@@ -70,8 +70,7 @@ def test_the_plan_puts_the_vehicles_within_reach_of_the_load() -> None:
         spec = mission(name)
         plan = views.pickup_plan(spec)
         lengths = np.array([v.cable_length for v in spec.vehicles])
-        for stand, land in zip(plan.stands, plan.landings, strict=True):
-            assert stand[2] == 0.0
+        assert np.all(plan.stands[:, 2] == 0.0) and np.all(plan.landings[:, 2] > 0.0)
         assert np.all(np.linalg.norm(plan.stands - plan.load_start, axis=1) < lengths)
         assert np.all(np.linalg.norm(plan.landings[:, :2] - plan.load_target[:2], axis=1)
                       < lengths)
