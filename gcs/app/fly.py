@@ -93,7 +93,10 @@ class FlyOutcome:
 
 
 def make_plan(spec: MissionSpec, fv: FlyViews, **overrides: Any) -> FlyPlan:
-    kw: dict[str, Any] = dict(
+    pickup = views.pickup_plan(spec)
+    stands = (tuple(tuple(float(v) for v in x) for x in pickup.stands)
+              if pickup is not None and spec.ground_to_ground.anchor_origins else None)
+    kw: dict[str, Any] = dict(anchor_stands=stands,
         mission=spec.name, n=spec.n, has_load=spec.load is not None,
         duration_s=views.flight_duration(spec), ground_to_ground=spec.ground_to_ground is not None,
         control_period_s=1.0 / spec.simulation.control_rate_hz, end_action=spec.end.action,

@@ -5,8 +5,9 @@ Each vehicle's PX4 boots disarmed on the ground (PX4 cannot start in the air) wi
 the mission's airframe in its parameters; the ground station then flies it from
 PX4's own offboard ports, exactly as it flies real vehicles:
 ``cooplift fly MISSION --connect udpin://0.0.0.0:14540 [...14541 ...]``.
-Missions with a load start in the air with taut cables; their ground start
-(slack cables, pick-up) is not modelled yet, so they are refused here.
+A mission with a load flies from the ground with a ``ground_to_ground`` section: the
+load resting beside the vehicles on slack cables (``sim_bridge.physics.hybrid``); one
+that starts in the air with taut cables is refused here.
 """
 
 from __future__ import annotations
@@ -59,16 +60,16 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
 
     from .fly_cli import fail
 
-    if spec.load is not None:
-        return fail(f"{spec.name}: --px4 flies load-free missions only for now (PX4 boots "
-                    "on the ground; the slack-cable ground start is not modelled)",
-                    ExitCode.INVALID)
+    if spec.load is not None and spec.ground_to_ground is None:
+        return fail(f"{spec.name}: --px4 flies a load from the ground only (PX4 boots on "
+                    "the ground): add a ground_to_ground section", ExitCode.INVALID)
     try:
         build = None if options.attach else build_folder(options.build)
     except ValueError as exc:
         return fail(exc, ExitCode.INVALID)
     physics = fv.physics
-    state = ground_start(spec, physics)  # PX4 boots on the ground, below its mission start
+    # PX4 boots on the ground: below its mission start, or beside the load
+    state = fv.initial_state if spec.load is not None else ground_start(spec, physics)
     mocap = bridge_setup(spec, fv, ports)[0].mocap
     # compiled before PX4 starts: a lockstep PX4 waits, a ground station would not
     prepare(f"of {spec.name}'s simulator", [lambda: warm_plant(physics, fv.rate_loops, state)])

@@ -124,7 +124,7 @@ def build_measurements(t: float, vehicles: Sequence[VehicleLink], load: LoadTrac
             att_age[i] = (sync.age(tel.attitude.t_source, t) if synced[i]
                           else tel.attitude_age(t))
         if tel.position is not None:
-            x_Q[i] = tel.position.x + np.asarray(v.endpoint.local_origin_ned, dtype=float)
+            x_Q[i] = tel.position.x + v.origin_ned
             v_Q[i] = tel.position.v
             pos_age[i] = (sync.age(tel.position.t_source, t) if synced[i]
                           else tel.position_age(t))

@@ -7,6 +7,8 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
+import numpy as np
+
 from gcs.clock import Clock
 
 from .channel import Channel
@@ -70,6 +72,9 @@ class VehicleLink:
         self.index = index
         self.name = name
         self.endpoint = endpoint
+        # where its local NED origin lies in the mission's frame (re-anchored on the ground
+        # for a ground-to-ground mission: a GPS-fed EKF sets it at its first fix)
+        self.origin_ned = np.asarray(endpoint.local_origin_ned, dtype=float).copy()
         self.channel = channel
         self.sysid: int | None = endpoint.sysid
         self.compid = endpoint.compid
@@ -86,6 +91,16 @@ class VehicleLink:
         self.message_intervals: dict[int, float] = {}
         self.last_setpoint: tuple[float, RatesThrust] | None = None
         self.setpoints_sent = 0
+
+    def anchor_origin(self, stands_at: np.ndarray) -> np.ndarray | None:
+        """Move the local origin so that the latest position estimate reads ``stands_at``
+        (NED, mission frame); the shift made (m), or None without an estimate."""
+        pos = self.telemetry.position
+        if pos is None:
+            return None
+        shift = np.asarray(stands_at, dtype=float) - (pos.x + self.origin_ned)
+        self.origin_ned = self.origin_ned + shift
+        return shift
 
     def _send(self, msg: MAVLinkMessage) -> bool:
         return self.channel.send_to(msg, self.sysid) if self.sysid is not None else False

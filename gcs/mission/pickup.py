@@ -36,6 +36,10 @@ class GroundToGroundSpec(Section):
     touchdown_speed_mps: TouchdownSpeed = 0.15
     release_s: PositiveReal = 2.0
     land_s: PositiveReal = 4.0  # at least
+    # each vehicle stands at its planned point when it boots: its position estimate is
+    # anchored there (a GPS-fed EKF puts its origin at its first fix, each its own);
+    # false when every vehicle already reports in the mission's frame (motion capture)
+    anchor_origins: bool = True
     # the vehicles' own position loop while they fly without the load's
     vehicle_k_x: PositiveReal = 4.0
     vehicle_k_v: PositiveReal = 3.0

@@ -66,6 +66,9 @@ class FlyPlan:
     telemetry_rates_hz: dict[str, float] = field(default_factory=dict)
     max_wall_s: float | None = None
     ground_to_ground: bool = False  # the vehicles take off, pick up, set down and land
+    # ground to ground: where each vehicle stands at the start (NED), to anchor its
+    # position estimate's origin there in preflight; None: not anchored
+    anchor_stands: tuple[tuple[float, float, float], ...] | None = None
 
 
 @dataclass

@@ -69,7 +69,15 @@ def preflight(run: FlightRunner, m: Measurements, now: float, ticked: set[int]) 
                 run.finish(ExitCode.FAILED, f"preflight: {', '.join(moving)} on the ground but "
                            "the position estimate still moves: the EKF has not settled")
             return
-        run.standing_z = [float(z) for z in m.x_Q[:, 2]]  # the fence takes them in
+        if plan.anchor_stands is not None:
+            shifts = [run.link.vehicles[i].anchor_origin(np.array(plan.anchor_stands[i]))
+                      for i in range(plan.n)]
+            run.events.emit(run.now(), "origins_anchored",
+                            shifts=[None if s is None else [round(float(v), 4) for v in s]
+                                    for s in shifts])
+            run.standing_z = [float(x[2]) for x in plan.anchor_stands]
+        else:
+            run.standing_z = [float(z) for z in m.x_Q[:, 2]]  # the fence takes them in
     elif grounded:
         if plan.has_load:
             run.finish(ExitCode.FAILED, "preflight: vehicles "
