@@ -105,7 +105,7 @@ def outcome(r: dict) -> str:
     if r["completed"]:
         return "completed"
     reason = " ".join(str(r["abort_reason"]).split())
-    sim = "; in the simulator a cable went slack" if r.get("engine_fault") else ""
+    sim = f"; the simulator stopped ({r['engine_fault']})" if r.get("engine_fault") else ""
     return f"aborted ({reason[:60]}{sim})"
 
 

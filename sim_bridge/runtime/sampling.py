@@ -10,8 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..autopilot.vehicle import VehicleSample
-from ..physics.hybrid import quad_kinematics
-from ..physics.kernel import LOAD_WIDTH, OFF_F, OFF_OMEGA, OFF_Q, OFF_QUAT, OFF_TAUT, QUAD_WIDTH
+from ..physics.kernel import LOAD_WIDTH, OFF_F, OFF_Q, OFF_TAUT, QUAD_WIDTH
 from ..physics.rotations import quat_to_matrix
 from ..plant import Plant
 
@@ -30,14 +29,10 @@ class PlantSampler:
         if self._k == k and self._samples is not None:
             return self._samples
         n = self.physics.n
-        s = self.plant.sim.state_vector
-        blocks = s[LOAD_WIDTH:].reshape(n, QUAD_WIDTH)
-        quat = blocks[:, OFF_QUAT:OFF_QUAT + 4].copy()
-        omega = blocks[:, OFF_OMEGA:OFF_OMEGA + 3].copy()
+        blocks = self.plant.sim.state_vector[LOAD_WIDTH:].reshape(n, QUAD_WIDTH)
         motors = blocks[:, OFF_F:OFF_F + 4].copy()
         has_load = self.physics.has_load
-        pos, vel = np.empty((n, 3)), np.empty((n, 3))
-        quad_kinematics(s, n, has_load, self.physics.cable_lengths, pos, vel)
+        pos, vel, quat, omega, _, _ = self.plant.snapshot()  # whatever each cable's mode
         free = ~(blocks[:, OFF_TAUT] > 0.5) if has_load else np.ones(n, dtype=bool)
         on_ground = [bool(free[i] and pos[i][2] > -GROUND_EPS) for i in range(n)]
         q_cable = blocks[:, OFF_Q:OFF_Q + 3].copy() if self.physics.has_load else None

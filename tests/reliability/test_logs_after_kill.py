@@ -66,9 +66,11 @@ def test_logs_readable_to_the_last_record(tmp_path: Path, sig: int,
                                           bridge_process: bool) -> None:
     vb, gb, mp = free_port_bases(3, span=2)
     out = tmp_path / "run"
+    # long enough that the signal finds it flying however fast the machine (lockstep
+    # runs the 30 s circle in 2 s here)
     cmd = [sys.executable, "-m", "gcs", "fly", str(PAPER_CIRCLE), "--quiet", "--no-plots",
            "--out", str(out), "--port-base", str(vb), "--gcs-port-base", str(gb),
-           "--mocap-port", str(mp)]
+           "--mocap-port", str(mp), "--duration", "300"]
     if bridge_process:
         if "--bridge-process" not in _fly_flags():
             pytest.skip("this fly has no --bridge-process")
