@@ -23,6 +23,7 @@ class PlantSampler:
         self.physics = plant.physics
         self._samples: list[VehicleSample] | None = None
         self._k = -1
+        self._vel: np.ndarray | None = None  # the velocities sampled at step ``_k``
 
     def samples(self, k: int) -> list[VehicleSample]:
         """The samples at physics step ``k`` (the plant's current state; cached per k)."""
@@ -36,24 +37,35 @@ class PlantSampler:
         free = ~(blocks[:, OFF_TAUT] > 0.5) if has_load else np.ones(n, dtype=bool)
         on_ground = [bool(free[i] and pos[i][2] > -GROUND_EPS) for i in range(n)]
         q_cable = blocks[:, OFF_Q:OFF_Q + 3].copy() if self.physics.has_load else None
+        # the mean acceleration since the last sample, where there is one
+        span = (k - self._k) * self.physics.dt
+        mean_acc = ((vel - self._vel) / span if self._vel is not None and span > 0.0
+                    else None)
         self._samples = [VehicleSample(pos[i], vel[i], quat[i], omega[i],
-                                       lambda i=i: self._specific_force(i, vel[i], quat[i],
-                                                                        motors[i], q_cable,
-                                                                        on_ground[i]),
+                                       lambda i=i: self._specific_force(
+                                           i, vel[i], quat[i], motors[i], q_cable,
+                                           on_ground[i],
+                                           None if mean_acc is None else mean_acc[i]),
                                        motors[i], on_ground[i]) for i in range(n)]
-        self._k = k
+        self._k, self._vel = k, vel
         return self._samples
 
     def _specific_force(self, i: int, vel: np.ndarray, quat: np.ndarray, motors: np.ndarray,
-                        q_cable: np.ndarray | None, on_ground: bool) -> np.ndarray:
+                        q_cable: np.ndarray | None, on_ground: bool,
+                        mean_acc: np.ndarray | None = None) -> np.ndarray:
         """The accelerometer: the non-gravitational forces per unit mass, body FRD.
 
-        Rotor thrust along -z body, the airframe's drag and the cable's pull
-        ``T_i q_i`` (tension at the start of the last step); the ground's reaction
-        for a vehicle resting on it.
+        As an IMU's delta-velocity gives it: the mean acceleration since the last sample
+        less gravity, ``R^T (dv/dt - g e3)``, which takes in every force, the jerks of a
+        cable snapping taut and the ground's reaction too. For the first sample (none
+        before it): rotor thrust along -z body, the airframe's drag and the cable's pull
+        ``T_i q_i`` (tension at the start of the last step); the ground's reaction for a
+        vehicle resting on it.
         """
-        quad = self.physics.quads[i]
         R = quat_to_matrix(quat)
+        if mean_acc is not None:
+            return R.T @ (mean_acc - np.array([0.0, 0.0, self.physics.gravity]))
+        quad = self.physics.quads[i]
         ext = -quad.drag_coeff * (vel - self.physics.wind_velocity)
         if q_cable is not None:
             ext = ext + self.plant.tensions[i] * q_cable[i]
