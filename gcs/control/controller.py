@@ -41,7 +41,9 @@ class Controller:
     def load_mass(self) -> float | None:
         """The load mass the law works with now: the mission's, or its online estimate
         (``gcs.control.load_mass``); None without a load."""
-        return getattr(self._law, "m_l", None)
+        if self.config.load is None:
+            return None
+        return getattr(self._law, "m_l", self.config.load.mass)  # the free-flying law's: fixed
 
     def reset(self) -> None:
         self._law.reset()
