@@ -6,6 +6,7 @@ slack in flight is the monitor's to report, not the simulator's end."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from conftest import MISSIONS, fly_mission, load
 
 from gcs.app.simulate import build_sim_views, simulate
@@ -57,3 +58,13 @@ def test_a_cable_slack_in_flight_is_reported_and_the_plant_flies_on(tmp_path) ->
     assert engine.fault is None  # the simulation never stopped
     assert engine.plant.sim.mode_changes > 0  # cable 0 went slack (and perhaps taut again)
     assert np.all(np.isfinite(engine.plant.sim.state_vector))
+
+
+@pytest.mark.parametrize("name", ["three-quad-pickup", "four-quad-pickup"])
+def test_three_and_four_vehicles_fly_from_the_ground_to_the_ground(tmp_path, name) -> None:
+    out = fly_mission(MISSIONS / f"{name}.yaml", tmp_path)
+    m = out.metrics
+    assert out.result.exit_code == 0 and m["completed"], out.result.abort_reason
+    assert [e["phase"] for e in out.events.of_kind("mission_phase")] == list(PHASES)
+    assert m["set_down_error_m"] < 0.05 and 0.0 < m["touchdown_speed_mps"] <= 0.3
+    assert all(not ap.armed for ap in out.bridge.engine.autopilots)
