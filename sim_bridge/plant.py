@@ -40,18 +40,25 @@ MODE_OFF, MODE_RATES, MODE_DIRECT = 0, 1, 2
 
 @njit(cache=True)
 def _advance(s, scal, qp, dt, has_load, tensions, modes, rows, mem, rate_sp, thrust_sp,
-             integrate, direct_cmd, steps):
+             integrate, direct_cmd, steps, gyro_white, gyro_err, gyro_alpha):
+    """``steps`` physics steps with each vehicle's rate loop; with ``gyro_white`` (steps,
+    n, 3) the loops see their gyro's error ``gyro_err`` (n, 3), that white noise low-passed
+    (``gyro_alpha``), added to the true rates; an empty (0, n, 3) array: an ideal gyro."""
     n = qp.shape[0]
     motor_cmd = np.zeros((n, 4))
     work = np.empty((7, s.shape[0]))
     omega = np.empty(3)
     changes = 0
-    for _ in range(steps):
+    noisy = gyro_white.shape[0] > 0
+    for k in range(steps):
         for i in range(n):
+            if noisy:
+                for a in range(3):
+                    gyro_err[i, a] += gyro_alpha * (gyro_white[k, i, a] - gyro_err[i, a])
             if modes[i] == MODE_RATES:
                 b = LOAD_WIDTH + QUAD_WIDTH * i + OFF_OMEGA
                 for a in range(3):
-                    omega[a] = s[b + a]
+                    omega[a] = s[b + a] + gyro_err[i, a]
                 rate_loop_step(rows[i], mem[i], rate_sp[i], thrust_sp[i], omega, dt,
                                integrate[i], motor_cmd[i])
             elif modes[i] == MODE_DIRECT:
@@ -182,6 +189,30 @@ class Plant:
         self._direct = np.zeros((n, 4))
         self._lengths = physics.cable_lengths  # the property builds a new array per call
         self._gusts = Gusts(physics.gusts) if physics.gusts.active else None
+        # the emulated gyro: white noise per step (std), low-passed into its error
+        self._gyro_std: np.ndarray | None = None
+        self._gyro_err = np.zeros((n, 3))
+        self._gyro_alpha = 0.0
+        self._no_white = np.zeros((0, n, 3))
+
+    def set_gyro_noise(self, std: np.ndarray, cutoff_hz: float,
+                       sample_period_s: float = 0.004) -> None:
+        """The emulated autopilots' gyros: white noise of ``std`` (n, 3) rad/s on each
+        ``sample_period_s`` sample (PX4 SIH's model: its IMU at 250 Hz), low-passed at
+        ``cutoff_hz`` (IMU_GYRO_CUTOFF); the rate loops and the reported body rates see
+        it. All zero: an ideal gyro."""
+        std = np.asarray(std, dtype=float).reshape(self.n, 3)
+        if not (np.all(np.isfinite(std)) and np.all(std >= 0.0) and cutoff_hz > 0.0):
+            raise ValueError("gyro noise: std >= 0 and cutoff_hz > 0")
+        dt = self.physics.dt
+        # the same noise density on the physics steps as on the IMU's samples
+        self._gyro_std = std * math.sqrt(sample_period_s / dt) if np.any(std > 0) else None
+        self._gyro_alpha = dt / (dt + 1.0 / (2.0 * math.pi * cutoff_hz))
+
+    @property
+    def gyro_error(self) -> np.ndarray:
+        """(n, 3) rad/s: what each emulated gyro reads on top of the true body rates."""
+        return self._gyro_err.copy()
 
     # --- inputs -------------------------------------------------------------------
     @property
@@ -263,9 +294,12 @@ class Plant:
             sim._scal[S_WIND] = self.physics.wind_velocity + self._gusts.advance(
                 steps * self.physics.dt)
         before = sim._s.copy()
+        white = (self._no_white if self._gyro_std is None
+                 else sim.noise.normal(size=(steps, self.n, 3)) * self._gyro_std)
         changes = _advance(sim._s, sim._scal, sim._qp, self.physics.dt, self.physics.has_load,
                            sim._tensions, self._modes, self._rows, self._mem, self._rate_sp,
-                           self._thrust_sp, self._integrate, self._direct, steps)
+                           self._thrust_sp, self._integrate, self._direct, steps, white,
+                           self._gyro_err, self._gyro_alpha)
         sim._finish_advance(before, changes, steps)
 
     # --- outputs --------------------------------------------------------------------

@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -146,7 +147,10 @@ def bridge_setup(spec: MissionSpec, fv: FlyViews, ports: Ports = Ports()) -> tup
                         offboard_port=ports.vehicle_base + i,
                         offboard_remote_port=ports.gcs_base + i, signing_key=key,
                         initial_armed=not ground, ground_start=ground,
-                        initial_mode=Mode.AUTO_LOITER)
+                        initial_mode=Mode.AUTO_LOITER,
+                        gyro_noise_std_rad_s=spec.vehicles[i].airframe.imu.gyro_noise_std_rad_s,
+                        gyro_cutoff_hz=spec.vehicles[i].airframe.imu.gyro_cutoff_hz,
+                        estimate_error=estimate_error(spec.vehicles[i].airframe.estimate_error))
         for i in range(spec.n))
     mocap = None
     if spec.load is not None:
@@ -158,6 +162,17 @@ def bridge_setup(spec: MissionSpec, fv: FlyViews, ports: Ports = Ports()) -> tup
     config = BridgeConfig(autopilots=aps, mocap=mocap, lockstep=LockstepConfig(step_s=step),
                           seed=spec.simulation.seed)
     return config, fv.physics, fv.rate_loops, fv.initial_state
+
+
+def estimate_error(e: Any) -> Any:
+    """The airframe's ``estimate_error`` section as the emulated autopilot's parameters."""
+    from sim_bridge.autopilot.estimate import EstimateErrorParams
+
+    return EstimateErrorParams(
+        position_std_m=tuple(e.position_std_m), position_tau_s=e.position_tau_s,
+        velocity_std_mps=tuple(e.velocity_std_mps), velocity_tau_s=e.velocity_tau_s,
+        attitude_std_rad=tuple(math.radians(a) for a in e.attitude_std_deg),
+        attitude_tau_s=e.attitude_tau_s)
 
 
 def embedded_urls(spec: MissionSpec, ports: Ports = Ports()) -> tuple[list[str], str | None]:

@@ -137,13 +137,17 @@ def _run(loop: object, options: Px4Options) -> int:
 
 
 class TruthLog:
-    """The vehicles' true positions (NED, m) every ``TRUTH_PERIOD_US`` of simulated time,
-    flushed row by row: PX4's own time is the simulator's, so its estimates
+    """The vehicles' true states every ``TRUTH_PERIOD_US`` of simulated time, flushed row
+    by row: positions (NED, m) of every vehicle, then their attitudes (w, x, y, z, body
+    FRD -> NED) and velocities (m/s). PX4's own time is the simulator's, so its estimates
     (``time_boot_ms``) line up with these rows exactly."""
 
     def __init__(self, path: Path, n: int) -> None:
         self.f = path.open("w", encoding="utf-8")
-        self.f.write("t," + ",".join(f"x_{i},y_{i},z_{i}" for i in range(n)) + "\n")
+        cols = [f"{a}_{i}" for i in range(n) for a in ("x", "y", "z")]
+        cols += [f"q{a}_{i}" for i in range(n) for a in "wxyz"]
+        cols += [f"v{a}_{i}" for i in range(n) for a in "xyz"]
+        self.f.write("t," + ",".join(cols) + "\n")
         self.f.flush()
         self._next_us = 0
 
@@ -151,9 +155,11 @@ class TruthLog:
         if loop.t_us < self._next_us:
             return
         self._next_us = loop.t_us + TRUTH_PERIOD_US
-        pos = [s.position for s in loop.sampler.samples(loop.k)]
-        self.f.write(f"{loop.now:.4f}," + ",".join(f"{p[0]:.5f},{p[1]:.5f},{p[2]:.5f}"
-                                                    for p in pos) + "\n")
+        samples = loop.sampler.samples(loop.k)
+        values = [v for s in samples for v in s.position]
+        values += [v for s in samples for v in s.quat]
+        values += [v for s in samples for v in s.velocity]
+        self.f.write(f"{loop.now:.4f}," + ",".join(f"{v:.6f}" for v in values) + "\n")
         self.f.flush()
 
     def close(self) -> None:

@@ -69,6 +69,32 @@ class RateLoopSpec(Section):
         return {k: v for k, v in self.model_dump().items() if v is not None}
 
 
+class ImuSpec(Section):
+    """The emulated autopilot's gyro (the embedded bridge): white noise of
+    ``gyro_noise_std_rad_s`` per axis on each 4 ms sample, low-passed at
+    ``gyro_cutoff_hz`` (PX4's IMU_GYRO_CUTOFF); its rate loop and the rates it reports
+    see it. Rotors on a real frame shake its IMU (PX4 SIH models it by noise)."""
+
+    gyro_noise_std_rad_s: tuple[NonNegativeReal, NonNegativeReal, NonNegativeReal] = (
+        0.0, 0.0, 0.0)
+    gyro_cutoff_hz: PositiveReal = 40.0
+
+
+class EstimateErrorSpec(Section):
+    """The emulated autopilot's state estimate errors (the embedded bridge): per axis a
+    Gauss-Markov process of that standard deviation and correlation time, added to the
+    truth it reports (``sim_bridge.autopilot.estimate``). Zero: it reports the truth."""
+
+    position_std_m: tuple[NonNegativeReal, NonNegativeReal, NonNegativeReal] = (0.0, 0.0, 0.0)
+    position_tau_s: PositiveReal = 2.0
+    velocity_std_mps: tuple[NonNegativeReal, NonNegativeReal, NonNegativeReal] = (
+        0.0, 0.0, 0.0)
+    velocity_tau_s: PositiveReal = 2.0
+    attitude_std_deg: tuple[NonNegativeReal, NonNegativeReal, NonNegativeReal] = (
+        0.0, 0.0, 0.0)  # roll, pitch, yaw (body)
+    attitude_tau_s: PositiveReal = 2.0
+
+
 class AirframeSpec(Section):
     """A quad-X airframe: rigid body, rotors, thrust curve and its PX4 rate loop."""
 
@@ -87,6 +113,8 @@ class AirframeSpec(Section):
     # rate loop (identified by a step, tests/mission/test_profiles.py); the ground
     # station's latency compensation uses it.
     rate_response_time_constant_s: Seconds = 0.03
+    imu: ImuSpec = Field(default_factory=ImuSpec)
+    estimate_error: EstimateErrorSpec = Field(default_factory=EstimateErrorSpec)
 
     @property
     def footprint_radius_m(self) -> float:

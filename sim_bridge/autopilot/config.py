@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .estimate import EstimateErrorParams
 from .modes import Mode
 from .position_control import PositionControlParams
 
@@ -75,6 +76,12 @@ class AutopilotConfig:
     position_control: PositionControlParams = field(default_factory=PositionControlParams)
     battery: BatteryParams = field(default_factory=BatteryParams)
     stream_rates: Mapping[str, float] | None = None  # overrides of the onboard defaults
+    # the gyro: white noise per 4 ms sample (rad/s, per axis), low-passed at the cutoff
+    # (IMU_GYRO_CUTOFF); the rate loop and the reported body rates see it
+    gyro_noise_std_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gyro_cutoff_hz: float = 40.0
+    # the state estimate's errors (the truth when zero): sim_bridge.autopilot.estimate
+    estimate_error: EstimateErrorParams = field(default_factory=EstimateErrorParams)
 
     def __post_init__(self) -> None:
         if not 1 <= self.sysid <= 250:

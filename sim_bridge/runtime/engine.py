@@ -12,7 +12,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+import numpy as np
+
 from ..autopilot.config import AutopilotConfig
+from ..autopilot.estimate import EstimateErrors, rotated
 from ..autopilot.mavlink_io import MAVLinkMessage
 from ..autopilot.px4 import EmulatedPX4
 from ..autopilot.rate_loop import RateLoopParams
@@ -35,11 +38,20 @@ class Engine:
         self.config = config
         self.physics = physics
         self.plant = Plant(physics, list(rate_loops), initial_state)
+        aps = config.autopilots
+        self.plant.set_gyro_noise(np.array([ap.gyro_noise_std_rad_s for ap in aps]),
+                                  aps[0].gyro_cutoff_hz)  # one cutoff for all
         self.dt = physics.dt
         self.step_us = int(round(physics.dt * 1e6))
         self.k = 0
         self.fault: str | None = None
         self.sampler = PlantSampler(self.plant)
+        params = [ap.estimate_error for ap in aps]
+        self._errors = (EstimateErrors(params, config.seed + 7919)
+                        if any(p.active for p in params) else None)
+        self._estimated: list[VehicleSample] = []
+        self._weights = [q.mass * physics.gravity for q in physics.quads]
+        self._estimated_k = -1
         samples = self.samples()
         self.autopilots: list[EmulatedPX4] = []
         self._ctrl_period: list[int] = []
@@ -83,8 +95,24 @@ class Engine:
         return self.k * self.step_us
 
     def samples(self) -> list[VehicleSample]:
-        """Every vehicle's state now (computed once per physics step)."""
-        return self.sampler.samples(self.k)
+        """Every vehicle's state as its estimator reports it now (the truth, plus the
+        errors of ``estimate_error`` where set; computed once per physics step)."""
+        truth = self.sampler.samples(self.k)
+        if self._errors is None:
+            return truth
+        if self._estimated_k != self.k:
+            self._errors.at(self.now)
+            e = self._errors
+            # the errors grow with the rotors' shaking (PX4 SIH's noise: at rest, little)
+            w = [min(float(s.motor_thrust.sum()) / self._weights[i], 1.0)
+                 for i, s in enumerate(truth)]
+            self._estimated = [
+                VehicleSample(s.position + w[i] * e.position[i],
+                              s.velocity + w[i] * e.velocity[i],
+                              rotated(s.quat, w[i] * e.attitude[i]), s.omega, s._sf,
+                              s.motor_thrust, s.on_ground) for i, s in enumerate(truth)]
+            self._estimated_k = self.k
+        return self._estimated
 
     def _sync(self, i: int) -> None:
         """Push vehicle i's actuation and rate-loop parameters to the plant if changed."""

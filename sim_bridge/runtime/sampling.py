@@ -34,6 +34,7 @@ class PlantSampler:
         motors = blocks[:, OFF_F:OFF_F + 4].copy()
         has_load = self.physics.has_load
         pos, vel, quat, omega, _, _ = self.plant.snapshot()  # whatever each cable's mode
+        omega = omega + self.plant.gyro_error  # the gyro's reading (the true rates if ideal)
         free = ~(blocks[:, OFF_TAUT] > 0.5) if has_load else np.ones(n, dtype=bool)
         on_ground = [bool(free[i] and pos[i][2] > -GROUND_EPS) for i in range(n)]
         q_cable = blocks[:, OFF_Q:OFF_Q + 3].copy() if self.physics.has_load else None

@@ -20,3 +20,16 @@ thrust_model:
 drag_coeff: 1.0             # SIH_KDV
 rate_loop: {}               # PX4's defaults
 rate_response_time_constant_s: 0.068  # identified on the emulated loop (tests/mission/test_profiles.py)
+# SIH's gyro noise while the rotors turn (sih.cpp: 0.14, 0.07, 0.03 rad/s per 4 ms sample),
+# for the embedded bridge's emulated gyro: real SIH's rate loop and EKF see it (docs/px4.md)
+imu: {gyro_noise_std_rad_s: [0.14, 0.07, 0.03], gyro_cutoff_hz: 40.0}
+# EKF2's errors on that IMU, identified with the real firmware in the loop on this
+# profile's physics (fly px4-sitl-quad.yaml --px4 --px4-imu sih against the simulator's
+# truth, docs/px4.md): the estimate the embedded bridge reports
+estimate_error:
+  position_std_m: [0.071, 0.093, 0.054]
+  position_tau_s: 1.9
+  velocity_std_mps: [0.124, 0.182, 0.070]
+  velocity_tau_s: 1.6
+  attitude_std_deg: [0.99, 0.45, 5.4]
+  attitude_tau_s: 2.4
