@@ -111,7 +111,9 @@ async def test_sim_run_completes_then_replays(missions_dir: Path, tmp_path: Path
 
 async def test_live_values_then_abort_from_the_keyboard(missions_dir: Path,
                                                          tmp_path: Path) -> None:
-    short_mission(missions_dir, 60.0)
+    # long enough to be still running when the keys come, however fast the machine
+    # (the simulation runs at 100x real time and more)
+    short_mission(missions_dir, 600.0)
     app = _app(missions_dir, tmp_path)
     async with app.run_test(size=SIZE) as pilot:
         await _simulating(pilot, app)
@@ -126,7 +128,7 @@ async def test_live_values_then_abort_from_the_keyboard(missions_dir: Path,
         assert flight.signals_sent == ["SIGINT"]
         await wait_until(pilot, lambda: screen.finished, SLOW_S, "the aborted run's end")
         assert screen.model.exit_code == 1 and "ABORTED" in _status(app)
-        assert screen.model.elapsed < 60.0 - 1.0  # stopped early, not completed
+        assert screen.model.elapsed < 600.0 - 1.0  # stopped early, not completed
         assert any("ABORT requested" in e for e in screen.model.events)
         assert any("aborted by the operator" in e for e in screen.model.events)
         assert app.flight is None  # a new run may start
@@ -134,7 +136,7 @@ async def test_live_values_then_abort_from_the_keyboard(missions_dir: Path,
 
 async def test_quit_while_flying_asks_then_aborts(missions_dir: Path, tmp_path: Path) -> None:
     # long enough that the (faster than real time) simulation outlasts the questions
-    short_mission(missions_dir, 150.0)
+    short_mission(missions_dir, 900.0)
     app = _app(missions_dir, tmp_path)
     async with app.run_test(size=SIZE) as pilot:
         await _simulating(pilot, app)
@@ -194,7 +196,7 @@ async def test_bad_missions_show_as_errors(missions_dir: Path, tmp_path: Path) -
 
 async def test_abort_from_the_keyboard_reaches_the_bridge_vehicles(missions_dir: Path,
                                                                    tmp_path: Path) -> None:
-    short_mission(missions_dir, 60.0)
+    short_mission(missions_dir, 300.0)  # a lockstep fly runs at 15x here: still flying
     app = _app(missions_dir, tmp_path, fly_args=fly_port_args(2))
     async with app.run_test(size=SIZE) as pilot:
         await _ready(pilot, app)
