@@ -252,7 +252,8 @@ def _fly_px4(args: argparse.Namespace, spec: MissionSpec, fv: object,
     out = args.out if args.out is not None else Path("runs") / f"{spec.name}-px4-{stamp}"
     out.mkdir(parents=True, exist_ok=True)
     truth = out / "truth.csv"
-    bridge_args = ["--px4", "--truth", str(truth), "--px4-imu", args.px4_imu]
+    bridge_args = ["--px4", "--truth", str(truth), "--px4-imu", args.px4_imu,
+                   "--sim-tlog", str(out)]
     if args.px4_build is not None:
         bridge_args += ["--px4-build", str(args.px4_build)]
     try:
@@ -302,6 +303,9 @@ def configure_bridge(p: argparse.ArgumentParser) -> None:
                           "wall clock flies it)")
     px4.add_argument("--duration", type=seconds_arg, metavar="S",
                      help="stop after S simulated seconds (default: at Ctrl-C)")
+    px4.add_argument("--sim-tlog", type=Path, metavar="DIR",
+                     help="keep both directions of each PX4 instance's simulator link as "
+                          "tlogs in DIR (sim-I-to-px4.tlog, sim-I-from-px4.tlog)")
     px4.add_argument("--truth", type=Path, metavar="CSV",
                      help="write the vehicles' true positions (50 Hz, simulated time)")
     px4.add_argument("--px4-imu", choices=("clean", "sih"), default="clean",
@@ -346,7 +350,7 @@ def _run_bridge(args: argparse.Namespace) -> int:
 
         return run_px4_bridge(spec, fv, Px4Options(
             build=args.px4_build, attach=args.px4_attach, speed=args.speed,
-            duration_s=args.duration, truth=args.truth,
+            duration_s=args.duration, truth=args.truth, sim_tlog=args.sim_tlog,
             exit_with_parent=args.exit_with_parent, imu=args.px4_imu), _ports(args))
     # compile before the ports are bound and the clock runs (the endpoints line, which
     # a parent process waits for, comes only once the bridge can step at full speed)

@@ -41,6 +41,7 @@ class Px4Options:
     truth: Path | None = None  # the vehicles' true states, CSV, for the estimate's error
     exit_with_parent: bool = False  # stop when the process that started this one exits
     imu: str = "clean"  # "clean" (a good IMU) or "sih" (PX4 SIH's vibration-like noise)
+    sim_tlog: Path | None = None  # a folder: both directions of each simulator link, as tlogs
 
 
 def describe(n: int, port_base: int) -> str:
@@ -79,6 +80,8 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
         loop = Px4InTheLoop(physics, fv.rate_loops, state, cfg, mocap)
     except OSError as exc:
         return fail(exc, ExitCode.LINK)
+    if options.sim_tlog is not None:
+        loop.record(options.sim_tlog)
     instances: list[Px4Instance] = []
     tmp = None
     try:

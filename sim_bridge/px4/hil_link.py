@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import select
 import socket
+import struct
+from typing import BinaryIO
 
 from ..autopilot.mavlink_io import MAVLinkMessage, _NullFile, mavlink
 
@@ -34,6 +36,10 @@ class HilLink:
         self._mav = mavlink.MAVLink(_NullFile(), srcSystem=SIM_SYSID, srcComponent=SIM_COMPID)
         self._mav.robust_parsing = True
         self.received = 0
+        # tlogs of the link (both directions), stamped with the simulator's time
+        self.record_out: BinaryIO | None = None
+        self.record_in: BinaryIO | None = None
+        self.stamp_us = 0
 
     def accept(self, timeout_s: float) -> bool:
         """Wait up to ``timeout_s`` for PX4 to connect; True once connected."""
@@ -55,8 +61,11 @@ class HilLink:
             return
         buf = bytearray()
         for m in msgs:
-            buf += m.pack(self._mav)
+            frame = m.pack(self._mav)
             self._mav.seq = (self._mav.seq + 1) & 0xFF
+            buf += frame
+            if self.record_out is not None:
+                self.record_out.write(struct.pack(">Q", self.stamp_us) + frame)
         try:
             self.conn.setblocking(True)
             self.conn.sendall(buf)
@@ -84,11 +93,22 @@ class HilLink:
                 break
             msgs = self._mav.parse_buffer(data)
             if msgs:
-                out.extend(m for m in msgs if not isinstance(m, mavlink.MAVLink_bad_data))
+                good = [m for m in msgs if not isinstance(m, mavlink.MAVLink_bad_data)]
+                out.extend(good)
+                if self.record_in is not None:
+                    for m in good:
+                        self.record_in.write(struct.pack(">Q", self.stamp_us) + m.get_msgbuf())
         self.received += len(out)
         return out
+
+    def record(self, to_px4: BinaryIO, from_px4: BinaryIO) -> None:
+        """Write every frame each way into these tlogs (8-byte big-endian stamp, frame)."""
+        self.record_out, self.record_in = to_px4, from_px4
 
     def close(self) -> None:
         for s in (self.conn, self.server):
             if s is not None:
                 s.close()
+        for f in (self.record_out, self.record_in):
+            if f is not None:
+                f.close()

@@ -21,6 +21,7 @@ import select
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -108,6 +109,15 @@ class Px4InTheLoop:
     def now(self) -> float:
         return self.t_us * 1e-6
 
+    def record(self, folder: Path) -> None:
+        """Keep both directions of every instance's link as tlogs in ``folder``:
+        ``sim-{i}-to-px4.tlog`` and ``sim-{i}-from-px4.tlog``, stamped with the
+        simulator's time (the replay tests' fixtures)."""
+        folder.mkdir(parents=True, exist_ok=True)
+        for i, link in enumerate(self.links):
+            link.record((folder / f"sim-{i}-to-px4.tlog").open("wb"),
+                        (folder / f"sim-{i}-from-px4.tlog").open("wb"))
+
     def connect(self, timeout_s: float) -> list[int]:
         """Wait for every instance to connect; the indices still missing after it."""
         end = time.monotonic() + timeout_s
@@ -120,6 +130,7 @@ class Px4InTheLoop:
         t = self.t_us + self.cfg.step_us
         samples = self.sampler.samples(self.k)
         for i, link in enumerate(self.links):
+            link.stamp_us = t
             if self.dead[i]:
                 continue
             out = [self.sensors[i].hil_sensor(t, samples[i])]
