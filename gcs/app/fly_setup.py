@@ -137,6 +137,7 @@ def bridge_setup(spec: MissionSpec, fv: FlyViews, ports: Ports = Ports()) -> tup
     """(BridgeConfig, PhysicsParams, rate loops, initial state) for ``sim_bridge``."""
     from sim_bridge.autopilot.config import AutopilotConfig
     from sim_bridge.autopilot.modes import Mode
+    from sim_bridge.autopilot.position_control import PositionControlParams
     from sim_bridge.runtime.config import BridgeConfig, LockstepConfig, MocapConfig
 
     b = spec.bridge
@@ -148,6 +149,9 @@ def bridge_setup(spec: MissionSpec, fv: FlyViews, ports: Ports = Ports()) -> tup
                         offboard_remote_port=ports.gcs_base + i, signing_key=key,
                         initial_armed=not ground, ground_start=ground,
                         initial_mode=Mode.AUTO_LOITER,
+                        position_control=PositionControlParams(**{
+                            k.lower(): v for k, v in
+                            spec.vehicles[i].airframe.attitude_loop.overrides().items()}),
                         gyro_noise_std_rad_s=spec.vehicles[i].airframe.imu.gyro_noise_std_rad_s,
                         gyro_cutoff_hz=spec.vehicles[i].airframe.imu.gyro_cutoff_hz,
                         estimate_error=estimate_error(spec.vehicles[i].airframe.estimate_error))

@@ -91,6 +91,7 @@ def run_px4_bridge(spec: MissionSpec, fv: FlyViews, options: Px4Options, ports: 
             root = options.workdir or Path(tmp.name)
             for i, quad in enumerate(physics.quads):
                 params = airframe_params(quad, physics.gravity, fv.rate_loops[i])
+                params.update(spec.vehicles[i].airframe.attitude_loop.overrides())
                 instances.append(Px4Instance(build, i, params, root / f"px4-{i}"))
         missing = loop.connect(CONNECT_TIMEOUT_S)
         if missing:

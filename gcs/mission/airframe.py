@@ -69,6 +69,20 @@ class RateLoopSpec(Section):
         return {k: v for k, v in self.model_dump().items() if v is not None}
 
 
+class AttitudeLoopSpec(Section):
+    """PX4 multicopter attitude-controller gains (the P law on the attitude error that
+    closes ``controller.setpoint_mode: attitude`` on board); unset ones keep PX4's
+    defaults. The emulated PX4 and real PX4 (``--px4``) both take them."""
+
+    MC_ROLL_P: NonNegativeReal | None = None
+    MC_PITCH_P: NonNegativeReal | None = None
+    MC_YAW_P: NonNegativeReal | None = None
+
+    def overrides(self) -> dict[str, float]:
+        """Only the parameters the file sets (PX4 names)."""
+        return {k: v for k, v in self.model_dump().items() if v is not None}
+
+
 class ImuSpec(Section):
     """The emulated autopilot's gyro (the embedded bridge): white noise of
     ``gyro_noise_std_rad_s`` per axis on each 4 ms sample, low-passed at
@@ -109,6 +123,7 @@ class AirframeSpec(Section):
     thrust_model: ThrustModelSpec = Field(default_factory=ThrustModelSpec)
     drag_coeff: NonNegativeReal = 0.0  # N s/m, linear airframe drag
     rate_loop: RateLoopSpec = Field(default_factory=RateLoopSpec)
+    attitude_loop: AttitudeLoopSpec = Field(default_factory=AttitudeLoopSpec)
     # First-order time constant (s) of the closed-loop body-rate response with this
     # rate loop (identified by a step, tests/mission/test_profiles.py); the ground
     # station's latency compensation uses it.

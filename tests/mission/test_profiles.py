@@ -15,6 +15,8 @@ from sim_bridge.autopilot.rate_loop import RateLoopParams
 from sim_bridge.physics import FreeState, PhysicsParams, QuadrotorParams
 from sim_bridge.plant import Plant
 
+ROOT = Path(__file__).resolve().parents[2]
+
 PROFILES = sorted((DEFAULT_PROFILES_DIR / "airframes").glob("*.yaml"))
 
 
@@ -46,3 +48,30 @@ def test_rate_response_time_constant_matches_the_emulated_loop(path: Path) -> No
         # first-order equivalent: the area between the step and the response
         tau = float(np.sum(1.0 - np.array(rates) / 0.3) * physics.dt)
         assert tau == pytest.approx(a.rate_response_time_constant_s, rel=0.25), (axis, tau)
+
+
+def test_an_airframe_s_attitude_gains_reach_the_emulated_and_the_real_px4(tmp_path) -> None:
+    """``attitude_loop`` (MC_ROLL_P ...) closes attitude mode on board: the embedded
+    bridge's emulated PX4 takes it, and so do real PX4's parameters (``--px4``)."""
+    import yaml
+
+    from gcs.app.fly_setup import bridge_setup, fly_views
+    from gcs.mission import load_mission
+    from sim_bridge.px4.sitl import airframe_params
+
+    raw = yaml.safe_load((ROOT / "mission_configs" / "paper-circle.yaml").read_text())
+    airframe = yaml.safe_load((ROOT / "mission_configs" / "profiles" / "airframes" /
+                               "x500.yaml").read_text())
+    airframe["attitude_loop"] = {"MC_ROLL_P": 12.0, "MC_PITCH_P": 11.0}
+    raw["vehicles"] = [dict(v, airframe=dict(airframe)) for v in raw["vehicles"]]
+    path = tmp_path / "m.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    spec = load_mission(path)
+    fv = fly_views(spec)
+    config = bridge_setup(spec, fv)[0]
+    pc = config.autopilots[1].position_control
+    assert (pc.mc_roll_p, pc.mc_pitch_p, pc.mc_yaw_p) == (12.0, 11.0, 2.8)  # yaw: PX4's
+    params = airframe_params(fv.physics.quads[0], fv.physics.gravity, fv.rate_loops[0])
+    params.update(spec.vehicles[0].airframe.attitude_loop.overrides())
+    assert params["MC_ROLL_P"] == 12.0 and params["MC_PITCH_P"] == 11.0
+    assert "MC_YAW_P" not in params
