@@ -53,6 +53,8 @@ def test_rate_response_time_constant_matches_the_emulated_loop(path: Path) -> No
 def test_an_airframe_s_attitude_gains_reach_the_emulated_and_the_real_px4(tmp_path) -> None:
     """``attitude_loop`` (MC_ROLL_P ...) closes attitude mode on board: the embedded
     bridge's emulated PX4 takes it, and so do real PX4's parameters (``--px4``)."""
+    import copy
+
     import yaml
 
     from gcs.app.fly_setup import bridge_setup, fly_views
@@ -63,7 +65,7 @@ def test_an_airframe_s_attitude_gains_reach_the_emulated_and_the_real_px4(tmp_pa
     airframe = yaml.safe_load((ROOT / "mission_configs" / "profiles" / "airframes" /
                                "x500.yaml").read_text())
     airframe["attitude_loop"] = {"MC_ROLL_P": 12.0, "MC_PITCH_P": 11.0}
-    raw["vehicles"] = [dict(v, airframe=dict(airframe)) for v in raw["vehicles"]]
+    raw["vehicles"] = [dict(v, airframe=copy.deepcopy(airframe)) for v in raw["vehicles"]]
     path = tmp_path / "m.yaml"
     path.write_text(yaml.safe_dump(raw))
     spec = load_mission(path)
