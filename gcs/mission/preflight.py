@@ -44,9 +44,33 @@ def flat_model(spec: MissionSpec, believed: bool = False) -> FlatModel:
     )
 
 
-def _sample_times(spec: MissionSpec) -> np.ndarray:
+def _sample_times(spec: MissionSpec, duration_s: float | None = None) -> np.ndarray:
     dt = 1.0 / spec.simulation.control_rate_hz
-    return np.arange(int(math.floor(spec.duration_s / dt + 1e-9)) + 1) * dt
+    span = spec.duration_s if duration_s is None else duration_s
+    return np.arange(int(math.floor(span / dt + 1e-9)) + 1) * dt
+
+
+class _Window:
+    """``reference`` from ``t0`` on, for ``duration`` s (a ground-to-ground mission's
+    carried part: from the lift to the touch-down)."""
+
+    def __init__(self, reference: object, t0: float, duration: float) -> None:
+        self.reference, self.t0, self.duration = reference, t0, duration
+
+    def jet(self, t: float) -> np.ndarray:
+        return self.reference.jet(self.t0 + t)
+
+
+def carried_reference(spec: MissionSpec) -> tuple[object, float, float]:
+    """(the load's reference while the cables carry it, its duration, its start on the
+    run's clock): the mission's reference, or for ground to ground the lift, the
+    reference and the set-down up to the touch-down."""
+    plan = views.pickup_plan(spec)
+    if plan is None:
+        return views.trajectory(spec), spec.duration_s, 0.0
+    t0 = plan.starts["lift"]
+    span = plan.touchdown_t - t0
+    return _Window(plan.load_reference, t0, span), span, t0
 
 
 def _fence_violation(spec: MissionSpec, t: float, bodies: list[tuple[str, np.ndarray]]
@@ -132,41 +156,41 @@ def preflight(spec: MissionSpec) -> PreflightReport:
     schedule itself is singular)."""
     if spec.load is None:
         return _free_flying_quad(spec)
-    traj = views.trajectory(spec)
+    traj, span, t0 = carried_reference(spec)
     model = flat_model(spec)
     dt = 1.0 / spec.simulation.control_rate_hz
     rep = check_feasibility(traj, model, max_thrust_n=views.max_thrust_n(spec),
                             max_tilt_deg=spec.safety.max_tilt_deg,
-                            min_tension_n=spec.safety.min_tension_n, dt=dt,
-                            duration=spec.duration_s)
+                            min_tension_n=spec.safety.min_tension_n, dt=dt, duration=span)
     first = None
     if rep.violations:
         v = rep.violations[0]
         if v.quantity == "singular":
-            first = f"flat outputs singular at t = {v.t:.2f} s: {v.detail}"
+            first = f"flat outputs singular at t = {t0 + v.t:.2f} s: {v.detail}"
         else:
             who = f"cable {v.vehicle}" if v.quantity == "tension" else f"vehicle {v.vehicle}"
             unit = _UNITS[v.quantity]
             first = (f"{who}: {v.quantity} {v.value:.2f} {unit} {_WORD[v.quantity]} the limit "
-                     f"{v.limit:g} {unit} at t = {v.t:.2f} s")
+                     f"{v.limit:g} {unit} at t = {t0 + v.t:.2f} s")
     if first is None:
         first = separation_violation(spec)
     if first is None and spec.safety.geofence is not None:
         fence = spec.safety.geofence
         lo, hi = np.array(fence.min), np.array(fence.max)
         reach = max(v.cable_length for v in spec.vehicles)  # vehicles are within l_i
-        for t in _sample_times(spec):
+        for t in _sample_times(spec, span):
             x_l = traj.jet(float(t))[0]
             if np.all(x_l - reach >= lo) and np.all(x_l + reach <= hi):
                 continue  # the whole cable sphere is inside: no need for the flat map
             st = forward(traj.jet(float(t)), model)
             bodies = [("load", x_l)] + [(f"vehicle {i}", st.x_Q[i, 0]) for i in range(spec.n)]
-            first = _fence_violation(spec, float(t), bodies)
+            first = _fence_violation(spec, t0 + float(t), bodies)
             if first:
                 break
+    what = f"{span:g} s" if t0 == 0.0 else f"{span:.4g} s of lift, carry and set-down"
     summary = (f"peak thrust {rep.peak_thrust_n.max():.2f} N, peak tilt "
                f"{rep.peak_tilt_deg.max():.1f} deg, min tension {rep.min_tension_n.min():.2f} N "
-               f"over {spec.duration_s:g} s")
+               f"over {what}")
     return PreflightReport(first is None, first, summary, rep.samples,
                            float(rep.peak_thrust_n.max()), float(rep.peak_tilt_deg.max()),
                            float(rep.min_tension_n.min()))

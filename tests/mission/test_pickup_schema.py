@@ -40,3 +40,22 @@ def test_a_load_mission_starts_on_the_ground_only_with_the_section(tmp_path: Pat
     path = _variant(tmp_path, "paper-circle", initial={"ground_start": True})
     with pytest.raises(MissionError, match="with a ground_to_ground section"):
         load_mission(path)
+
+
+def test_check_covers_the_lift_and_the_set_down_not_only_the_carried_reference(
+        tmp_path: Path) -> None:
+    """A lift too quick for the tilt limit is refused by preflight at its own time."""
+    from gcs.mission import views
+    from gcs.mission.preflight import preflight
+
+    path = _variant(tmp_path, "paper-ground-to-ground",
+                    ground_to_ground={"target": [3.0, 0.0], "lift_s": 0.6,
+                                      "lift_speed_mps": 30.0})
+    spec = load_mission(path)
+    report = preflight(spec)
+    assert not report.feasible and "above the limit" in report.first_violation
+    t = float(report.first_violation.rsplit("t = ", 1)[1].split(" s")[0])
+    plan = views.pickup_plan(spec)
+    assert plan.starts["lift"] <= t < plan.starts["carry"]  # in the lift segment
+    assert preflight(load_mission(ROOT / "mission_configs" / "paper-ground-to-ground.yaml")
+                     ).feasible
