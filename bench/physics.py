@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+import gcs  # noqa: F401  (first: the kernels' versioned cache, gcs.kernel_cache)
 from sim_bridge.physics import CoupledSimulator, PhysicsParams, QuadrotorParams, hover_state
 from sim_bridge.physics.rotations import quat_to_matrix
 

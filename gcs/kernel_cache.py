@@ -8,7 +8,10 @@ file. A cache kept across an update could then run the old physics without a wor
 hash covers every file of ``gcs/`` and ``sim_bridge/`` that defines a kernel and
 every file of theirs those import, transitively, so one folder per version of that
 code cannot be stale, while an edit elsewhere (the lifecycle, the TUI) keeps the
-cache. A ``NUMBA_CACHE_DIR`` the user set wins.
+cache. A ``NUMBA_CACHE_DIR`` the user set wins. It takes effect when ``gcs`` is
+imported before any kernel is (every ``cooplift`` command, the tests, the benchmarks);
+a program that imports only ``sim_bridge`` (which never imports ``gcs``) keeps Numba's
+own cache beside the sources, with Numba's blind spot.
 """
 
 from __future__ import annotations

@@ -247,8 +247,8 @@ class GroundToGroundController:
         t = state.t
         phase = self.plan.phase_at(t)
         if phase != self._phase:
-            if self._phase is not None:
-                self.vehicle_law.reset()  # its filters last ran before the other law flew
+            if self._phase in CARRY_PHASES and phase not in CARRY_PHASES:
+                self.vehicle_law.reset()  # its filters last ran before the carry
             self.phase_log.append((t, phase))
             self._phase = phase
         lo, hi = self.plan.carry_window

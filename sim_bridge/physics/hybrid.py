@@ -307,7 +307,10 @@ def after_step(s, n, qp, scal, dt):
         masses[i + 1] = qp[i, Q_MASS]
     V0 = V.copy()
     lam = solve_impulses(V, masses, kind, body, rows_dir, target, active)
-    if hold and np.sqrt(lam[m - 2] ** 2 + lam[m - 1] ** 2) > mu * lam[k_ground]:
+    # the friction the ground can give over this step: its impulse, plus the weight's
+    # share of one step (a load already resting has no normal impulse to speak of)
+    cone = mu * (lam[k_ground] + m_l * scal[S_GRAVITY] * dt)
+    if hold and np.sqrt(lam[m - 2] ** 2 + lam[m - 1] ** 2) > cone:
         # beyond static friction: the load slides; solve again without holding it
         V[:] = V0
         active[:] = True

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .hybrid import after_step, before_step
+from .hybrid import after_step, before_step, to_slack
 from .layout import (
     AIRBORNE,
     LOAD_WIDTH,
@@ -135,9 +135,15 @@ def cable_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, taut, contact, mu, 
         else:  # starting to slide: along the pull
             rh = max(np.sqrt(r0 * r0 + r1 * r1), 1e-300)
             u0, u1 = r0 / rh, r1 / rh
-        _solve3(m00, m01, mu * u0, m01, m11, mu * u1, m02, m12, 1.0, r0, r1, r2, a_l)
-        N = a_l[2]
-        a_l[2] = 0.0
+        det = (m00 * (m11 - mu * u1 * m12) - m01 * (m01 - mu * u1 * m02)
+               + mu * u0 * (m01 * m12 - m11 * m02))
+        if det > 1e-9 * m00 * m11:
+            _solve3(m00, m01, mu * u0, m01, m11, mu * u1, m02, m12, 1.0, r0, r1, r2, a_l)
+            N = a_l[2]
+            a_l[2] = 0.0
+        else:  # Painleve's case (a taut cable pulling the slide up against friction):
+            N = -1.0  # no consistent contact force; the load leaves the ground instead
+            _solve3(m00, m01, m02, m01, m11, m12, m02, m12, m22, r0, r1, r2, a_l)
         F_quads[n, 0], F_quads[n, 1], F_quads[n, 2] = N, -mu * N * u0, -mu * N * u1
     for i in range(n):
         if taut[i] < 0.5:
@@ -233,20 +239,26 @@ def derivative_free(s, motor_cmd, scal, qp, out, tensions):
 
 
 @njit(cache=True)
-def ground_contact(s, n, has_load):
+def ground_contact(s, n, has_load, lengths):
     """Flat rigid ground at z = 0 (NED) for free bodies (load-free vehicles, quads on
     slack cables): no sinking, and a body pressed onto the ground stays at rest (no
-    bounce, full friction)."""
+    bounce, full friction). A quad on a taut cable reaching the ground lets its cable
+    go (it stands there). Returns the number of cables that went slack."""
+    changes = 0
     for i in range(n):
         b = LOAD_WIDTH + QUAD_WIDTH * i
         if has_load and s[b + OFF_TAUT] > 0.5:
-            continue
+            if s[2] - lengths[i] * s[b + OFF_Q + 2] < 0.0:
+                continue
+            to_slack(s, i, lengths[i])
+            changes += 1
         if s[b + OFF_Q + 2] >= 0.0:
             s[b + OFF_Q + 2] = 0.0
             if s[b + OFF_DQ + 2] >= 0.0:
                 for a in range(3):
                     s[b + OFF_DQ + a] = 0.0
                     s[b + OFF_OMEGA + a] = 0.0
+    return changes
 
 
 @njit(cache=True)
@@ -360,7 +372,7 @@ def rk4_step(s, motor_cmd, scal, qp, dt, has_load, tensions, work):
     if has_load:
         changes += after_step(s, n, qp, scal, dt)
     if scal[S_GROUND] > 0.5:
-        ground_contact(s, n, has_load)
+        changes += ground_contact(s, n, has_load, qp[:, Q_CABLE])
     return changes
 
 

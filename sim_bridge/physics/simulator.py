@@ -10,6 +10,20 @@ from .params import Q_FMAX, Q_FMIN, PhysicsParams
 from .state import FreeState, SystemState
 
 
+def _check_modes(params: PhysicsParams, state: SystemState | FreeState) -> None:
+    """The hybrid modes must fit the plant: a slack cable no longer than its length, a
+    load on the ground only where there is one (ValueError naming the field)."""
+    if not isinstance(state, SystemState):
+        return
+    if state.load_contact != "airborne" and not params.ground:
+        raise ValueError("state.load_contact: a load on the ground needs ground=True")
+    for i in np.flatnonzero(~np.asarray(state.taut, dtype=bool)):
+        dist = float(np.linalg.norm(state.x_l - state.slack_x[i]))
+        if dist > params.cable_lengths[i] + 1e-9:
+            raise ValueError(f"state.slack_x[{i}]: {dist:.3f} m from the load, farther than "
+                             f"its {params.cable_lengths[i]:g} m cable")
+
+
 class NonFiniteStateError(FloatingPointError):
     """The integration produced a NaN or infinity (the state is not advanced)."""
 
@@ -31,6 +45,7 @@ class CoupledSimulator:
         if not isinstance(state, self._state_type):
             raise ValueError(f"state: expected {self._state_type.__name__} for this plant")
         state.validate(params.n)
+        _check_modes(params, state)
         self._scal, self._qp = params.packed()
         self._s = state.to_vector()
         self._tensions = np.empty(params.n)
@@ -67,6 +82,7 @@ class CoupledSimulator:
         if not isinstance(state, self._state_type):
             raise ValueError(f"state: expected {self._state_type.__name__} for this plant")
         state.validate(self.n)
+        _check_modes(self.params, state)
         self._s = state.to_vector()
 
     def step(self, motor_commands: np.ndarray, steps: int = 1) -> None:

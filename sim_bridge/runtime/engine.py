@@ -39,8 +39,11 @@ class Engine:
         self.physics = physics
         self.plant = Plant(physics, list(rate_loops), initial_state)
         aps = config.autopilots
+        if len({ap.gyro_cutoff_hz for ap in aps}) > 1:
+            raise ValueError("autopilots: one gyro cutoff for every vehicle (the plant "
+                             "filters them alike)")
         self.plant.set_gyro_noise(np.array([ap.gyro_noise_std_rad_s for ap in aps]),
-                                  aps[0].gyro_cutoff_hz)  # one cutoff for all
+                                  aps[0].gyro_cutoff_hz)
         self.dt = physics.dt
         self.step_us = int(round(physics.dt * 1e6))
         self.k = 0

@@ -276,3 +276,47 @@ def test_a_cable_chattering_about_zero_tension_is_survived():
         assert -1e-3 < st.x_l[2] <= 0.0  # hops of the rigid cable's jerks stay sub-mm
         assert abs(x_q[2] + 1.0) < 5e-3
     assert sim.mode_changes >= 4
+
+
+def test_a_quad_on_a_taut_cable_reaching_the_ground_lets_its_cable_go() -> None:
+    """Lowered with its load still in the air (the load 1 m below on a vertical cable
+    would be under the ground), the quad stands on the ground and the cable goes slack."""
+    params = ground_params()
+    state = SystemState(x_l=np.array([0.0, 0.0, -0.02]), v_l=np.array([0.0, 0.0, 0.5]),
+                        q=np.array([[0.6, 0.0, 0.8]]), dq=np.zeros((1, 3)), quat=LEVEL[None],
+                        omega=np.zeros((1, 3)), motor_thrust=np.zeros((1, 4)))
+    sim = CoupledSimulator(params, state)
+    sim.step(np.zeros((1, 4)), 500)
+    st = sim.state
+    assert st.load_contact == "resting" and not st.taut[0]
+    assert st.quad_positions(params.cable_lengths)[0, 2] == 0.0  # standing, not sunk
+    assert np.all(np.isfinite(sim.state_vector))
+
+
+def test_painleve_s_case_lifts_the_load_rather_than_dividing_by_zero() -> None:
+    """A light load slid away from a quad on a taut 30 deg cable with strong friction:
+    Coulomb friction and the constraint have no consistent contact force; the load
+    leaves the ground instead (found in review: N flipped from -47 to +42 N)."""
+    params = PhysicsParams(quads=(make_quad(),), load_mass=0.5, ground_friction=1.4)
+    q = np.array([[np.sin(np.radians(30)), 0.0, np.cos(np.radians(30))]])
+    state = SystemState(x_l=np.zeros(3), v_l=np.array([0.3, 0.0, 0.0]), q=q,
+                        dq=np.zeros((1, 3)), quat=LEVEL[None], omega=np.zeros((1, 3)),
+                        motor_thrust=np.full((1, 4), 7.5), load_contact="sliding")
+    sim = CoupledSimulator(params, state)
+    sim.step(np.full((1, 4), 7.5), 50)
+    st = sim.state
+    assert np.all(np.isfinite(sim.state_vector))
+    assert st.load_contact == "airborne" and st.x_l[2] < 0.0
+    assert np.abs(st.v_l).max() < 5.0  # no +-70 m/s^2 of a singular solve
+
+
+def test_states_the_hybrid_plant_cannot_hold_are_refused() -> None:
+    params = ground_params()
+    far = slack_state([0.0, 0.0, 0.0], np.zeros(3), [[1.5, 0.0, 0.0]], [[0.0, 0.0, 0.0]],
+                      contact="resting")
+    with pytest.raises(ValueError, match=r"state.slack_x\[0\]: 1.500 m from the load"):
+        CoupledSimulator(params, far)
+    near = slack_state([0.0, 0.0, 0.0], np.zeros(3), [[0.5, 0.0, 0.0]], [[0.0, 0.0, 0.0]],
+                       contact="resting")
+    with pytest.raises(ValueError, match="needs ground=True"):
+        CoupledSimulator(ground_params(ground=False), near)
