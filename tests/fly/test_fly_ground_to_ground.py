@@ -38,7 +38,7 @@ def test_a_cable_slack_in_flight_is_reported_and_the_plant_flies_on(tmp_path) ->
     """Vehicle 0's rotors die at 2 s: it drops, its cable slack and taut by turns as it
     swings under the load, which the hybrid plant simulates (before, the bridge froze
     at the first negative tension); the ground station aborts on vehicle 0 (its cable,
-    or where it falls) and the simulation goes on to the end."""
+    where it falls, or how close it swings to vehicle 1) and the simulation goes on."""
     def rotors_die(runner) -> None:
         for rotor in range(4):
             runner.bridge.engine.plant.set_motor_failure(0, rotor, 0.0)
@@ -53,7 +53,9 @@ def test_a_cable_slack_in_flight_is_reported_and_the_plant_flies_on(tmp_path) ->
     out = fly_mission(MISSIONS / "paper-circle.yaml", tmp_path, duration_s=8.0, on_cycle=hook)
     r = out.result
     assert seen and r.exit_code == 1 and r.tau < 4.0
-    assert r.abort_reason.startswith(("cable 0", "vehicle 0")), r.abort_reason
+    # its cable, where it falls, or how close it swings to vehicle 1: the first monitor
+    assert r.abort_reason.startswith(("cable 0", "vehicle 0", "vehicles 0 and 1")), \
+        r.abort_reason
     engine = out.bridge.engine
     assert engine.fault is None  # the simulation never stopped
     assert engine.plant.sim.mode_changes > 0  # cable 0 went slack (and perhaps taut again)
