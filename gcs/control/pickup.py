@@ -218,6 +218,7 @@ class GroundToGroundController:
         self.trajectory = plan.load_reference
         self.phase_log: list[tuple[float, str]] = []
         self._phase: str | None = None
+        self._t: float | None = None
         self._pull = plan.hover_tensions[:, None] * plan.cable_directions
         self._extra = np.zeros((len(plan.vehicle_references), 2, 3))
 
@@ -229,11 +230,27 @@ class GroundToGroundController:
     def kind(self) -> str:
         return self.carry.kind
 
+    def prepare(self, t: float) -> None:
+        """The instant the next ``compute`` is for: what ``load_mass`` and
+        ``known_forces`` say (a latency prediction reads them first)."""
+        self._t = t
+
+    def _carrying(self) -> bool:
+        return self._t is not None and self.plan.phase_at(self._t) in CARRY_PHASES
+
     @property
     def load_mass(self) -> float | None:
         """The carry's load mass while it flies; None while the vehicles fly free of the
         load (a latency prediction then treats them as free bodies)."""
-        return self.carry.load_mass if self._phase in CARRY_PHASES else None
+        return self.carry.load_mass if self._carrying() else None
+
+    @property
+    def known_forces(self) -> np.ndarray | None:
+        """(n, 3) N: each cable's planned pull on its vehicle, ``s(t) T_i0 q_i0`` towards
+        the load, outside the carry (None inside: the load model has the cables)."""
+        if self._t is None or self._carrying():
+            return None
+        return self.plan.pull_share(self._t)[0] * self._pull
 
     def reset(self) -> None:
         self.carry.reset()

@@ -13,9 +13,11 @@ from .state import ControllerState
 def predict(state: ControllerState, dt: float, *, load_mass: float | None,
             quad_masses: np.ndarray, cable_lengths: np.ndarray | None, gravity: float,
             thrust_n: np.ndarray | None = None, body_rates: np.ndarray | None = None,
-            thrust_vectors: np.ndarray | None = None, substeps: int = 2) -> ControllerState:
+            thrust_vectors: np.ndarray | None = None, substeps: int = 2,
+            external_forces: np.ndarray | None = None) -> ControllerState:
     """Integrate model (3) (free quads when ``load_mass`` is None: a load in ``state``
-    then moves on at its measured velocity) for ``dt`` s.
+    then moves on at its measured velocity, and ``external_forces`` (n, 3) N act on the
+    quads besides their thrust, a cable's known pull) for ``dt`` s.
 
     The command is held: either ``thrust_vectors`` (n, 3) T_Qi r_Qi (ideal thrust,
     attitude unchanged), or ``thrust_n`` (n,) N with the attitude turning at
@@ -42,6 +44,8 @@ def predict(state: ControllerState, dt: float, *, load_mass: float | None,
             f = [f_fixed if ideal else thrust[:, None] * rotate_all(state.R, rates, tt)[:, :, 2]
                  for tt in (tau, tau + h / 2, tau + h)]
             a = [gravity * E3[None, :] - fk / mQ[:, None] for fk in f]
+            if external_forces is not None:
+                a = [ak + external_forces / mQ[:, None] for ak in a]
             x = x + h * v + h * h / 6 * (a[0] + 2 * a[1])
             v = v + h / 6 * (a[0] + 4 * a[1] + a[2])
         if not state.has_load:

@@ -169,6 +169,10 @@ class ControlCycle:
     def step(self, m: Measurements) -> CycleResult:
         R = rotations(m.quat)
         if self.compensator is not None:
+            prepare = getattr(self.controller, "prepare", None)  # a ground-to-ground plan's
+            if prepare is not None:
+                prepare(m.t)
+                self.compensator.set_known_forces(self.controller.known_forces)
             self.compensator.set_load_mass(getattr(self.controller, "load_mass", None))
             state, delay = align_to_reference(m, R)
             state = self.compensator.predict(state, delay)

@@ -115,6 +115,12 @@ class LatencyCompensator:
         self._history: deque[tuple[float, np.ndarray, np.ndarray]] = deque()
         self._rotor_t: float | None = None  # the rotor thrust estimate is at this time
         self._rotor: np.ndarray | None = None
+        self._external: np.ndarray | None = None
+
+    def set_known_forces(self, forces: np.ndarray | None) -> None:
+        """Forces (n, 3) N on the vehicles besides their thrust while they fly free of the
+        load model (a ground-to-ground phase: each cable's planned pull); None: none."""
+        self._external = forces
 
     def set_load_mass(self, mass: float | None) -> None:
         """The controller's current belief of the load mass (it may estimate it); None
@@ -145,7 +151,8 @@ class LatencyCompensator:
         m = self.model
         return predict(state, dt, load_mass=m.load_mass, quad_masses=self._mQ,
                        cable_lengths=self._l, gravity=m.gravity, thrust_n=thrust,
-                       body_rates=rates, substeps=1)
+                       body_rates=rates, substeps=1,
+                       external_forces=self._external if m.load_mass is None else None)
 
     def _segments(self, t_a: float, t_b: float, up: np.ndarray
                   ) -> list[tuple[float, np.ndarray, np.ndarray]]:

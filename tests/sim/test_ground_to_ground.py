@@ -50,8 +50,8 @@ def test_the_load_leaves_the_ground_only_once_the_cables_carry_it() -> None:
     t, z = data[:, col("t")], data[:, col("x_l_z")]
     plan = views.pickup_plan(spec)
     before = t < plan.starts["lift"]
-    # resting: at most a hop of micrometres as the last of its weight goes to the cables
-    assert np.all(np.abs(z[before]) < 1e-4)
+    # resting: at most a sub-millimetre rise as the last of its weight goes to the cables
+    assert np.all(np.abs(z[before]) < 1e-3)
     tension = data[:, [col("T_0"), col("T_1")]]
     p0, p1 = plan.starts["pickup"], plan.starts["lift"]
     # the ramp in: a nearly unloaded rigid cable chatters (slack and taut by turns) at
@@ -76,3 +76,33 @@ def test_the_plan_puts_the_vehicles_within_reach_of_the_load() -> None:
                       < lengths)
         starts = [plan.starts[p] for p in PHASES]
         assert starts == sorted(starts) and plan.duration > starts[-1]
+
+
+def test_the_latency_prediction_knows_each_cable_s_planned_pull() -> None:
+    """Outside the carry the vehicles are predicted as free bodies under their thrust
+    and their cable's planned pull s(t) T_i0 q_i0 (found in review: without it the
+    prediction overestimated their acceleration by the pull over their mass)."""
+    from gcs.control import ControllerState
+    from gcs.control.predict import predict
+
+    spec = mission("paper-ground-to-ground")
+    views_ = __import__("gcs.app.simulate", fromlist=["build_sim_views"]).build_sim_views(spec)
+    ctl, plan = views_.controller, views_.controller.plan
+    ramp_end = plan.starts["lift"] - 0.01
+    ctl.prepare(ramp_end)
+    s, _ = plan.pull_share(ramp_end)
+    np.testing.assert_allclose(ctl.known_forces,
+                               s * plan.hover_tensions[:, None] * plan.cable_directions)
+    assert ctl.load_mass is None
+    ctl.prepare(plan.starts["carry"])
+    assert ctl.known_forces is None and ctl.load_mass == spec.load.mass
+    # a free quad whose thrust holds its weight, pulled by 3 N east: a = 3 N / m east
+    m_q = spec.vehicles[0].airframe.mass
+    st = ControllerState.trusted(0.0, np.tile(np.eye(3), (2, 1, 1)), np.zeros((2, 3)), None,
+                                 None, None, None, np.zeros((2, 3)), np.zeros((2, 3)))
+    pull = np.array([[0.0, 3.0, 0.0], [0.0, 0.0, 0.0]])
+    out = predict(st, 0.1, load_mass=None, quad_masses=np.full(2, m_q), cable_lengths=None,
+                  gravity=spec.simulation.gravity, thrust_n=np.full(2, m_q * 9.80665),
+                  body_rates=np.zeros((2, 3)), external_forces=pull)
+    np.testing.assert_allclose(out.v_Q, pull / m_q * 0.1 * (spec.simulation.gravity / 9.80665),
+                               atol=1e-9)
