@@ -7,14 +7,13 @@ the same ``time_usec``). Real TCP on loopback; no PX4 needed."""
 from __future__ import annotations
 
 import math
-import socket
-import threading
 from pathlib import Path
 
 import numpy as np
 import pytest
 from pymavlink import mavutil
 from pymavlink.dialects.v20 import common as mavlink
+from support.px4_peer import Px4Peer, free_tcp_port
 
 from sim_bridge.autopilot.rate_loop import RateLoopParams
 from sim_bridge.physics import PhysicsParams, QuadrotorParams, ground_state
@@ -40,14 +39,6 @@ def _frames(path: Path, limit: int) -> list:
     return out
 
 
-def _free_port() -> int:
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
 def _plant():
     quad = QuadrotorParams(mass=1.5, inertia=np.array([0.017, 0.017, 0.03]), arm_length=0.25,
                            cable_length=None, motor_thrust_max=8.0)
@@ -55,42 +46,26 @@ def _plant():
     return physics, [RateLoopParams()], ground_state(physics, np.zeros((1, 3)), np.zeros(1))
 
 
-class FakePx4(threading.Thread):
-    """PX4's side of the link: its recorded opening bytes, then one answer per sensor
-    message (``controls`` while ``armed``); records what the simulator sent."""
+def _fake_px4(port: int, opening: bytes, controls: float, steps: int) -> Px4Peer:
+    """PX4's recorded opening bytes, then ``steps`` answers of ``controls`` (armed)."""
+    answered = []
 
-    def __init__(self, port: int, opening: bytes, controls: float, steps: int) -> None:
-        super().__init__(daemon=True)
-        self.port, self.opening, self.controls, self.steps = port, opening, controls, steps
-        self.received: list = []
+    def answer(m) -> bytes:
+        answered.append(m.time_usec)
+        return mavlink.MAVLink_hil_actuator_controls_message(
+            m.time_usec, [controls] * 4 + [0.0] * 12, 129, 1).pack(peer.mav)
 
-    def run(self) -> None:
-        sock = socket.create_connection(("127.0.0.1", self.port), timeout=10)
-        mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
-        mav.robust_parsing = True
-        sock.sendall(self.opening)
-        answered = 0
-        while answered < self.steps:
-            data = sock.recv(65536)
-            if not data:
-                break
-            for m in mav.parse_buffer(data) or []:
-                self.received.append(m)
-                if m.get_type() == "HIL_SENSOR":
-                    reply = mavlink.MAVLink_hil_actuator_controls_message(
-                        m.time_usec, [self.controls] * 4 + [0.0] * 12, 129, 1)
-                    sock.sendall(reply.pack(mav))
-                    answered += 1
-        sock.close()
+    peer = Px4Peer(port, opening, answer, lambda _m: len(answered) >= steps)
+    return peer
 
 
 def _fly_against(controls: float, answers: int, steps: int, opening: bytes = b""):
-    """The loop stepped ``steps`` times against a FakePx4 answering ``answers`` sensor
+    """The loop stepped ``steps`` times against a fake PX4 answering ``answers`` sensor
     messages with ``controls``; (loop, peer) once both are done."""
     physics, loops, state = _plant()
-    port = _free_port()
+    port = free_tcp_port()
     loop = Px4InTheLoop(physics, loops, state, HilConfig(port_base=port, speed=None))
-    peer = FakePx4(port, opening, controls, answers)
+    peer = _fake_px4(port, opening, controls, answers)
     peer.start()
     try:
         assert loop.connect(5.0) == []

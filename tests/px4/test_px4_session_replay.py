@@ -11,15 +11,13 @@ shows here; re-record with a PX4 build (docs/px4.md) when it is meant."""
 from __future__ import annotations
 
 import gzip
-import socket
-import threading
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 import pytest
 from pymavlink import mavutil
-from pymavlink.dialects.v20 import common as mavlink
+from support.px4_peer import Px4Peer, free_tcp_port
 
 from gcs.app.fly_setup import fly_views, ground_start
 from gcs.mission import load_mission
@@ -42,44 +40,15 @@ def _frames(path: Path, tmp: Path) -> list:
     return out
 
 
-class RecordedPx4(threading.Thread):
+def _recorded_px4(port: int, frames: list) -> Px4Peer:
     """PX4's side, replayed: each recorded frame goes out at the step it was received in."""
-
-    def __init__(self, port: int, frames: list) -> None:
-        super().__init__(daemon=True)
-        self.port = port
-        self.by_step: dict[int, list[bytes]] = defaultdict(list)
-        for stamp, m in frames:
-            self.by_step[stamp].append(m.get_msgbuf())
-        self.received: list = []
-        self.error: Exception | None = None
-
-    def run(self) -> None:
-        try:
-            sock = socket.create_connection(("127.0.0.1", self.port), timeout=10)
-            mav = mavlink.MAVLink(None)
-            mav.robust_parsing = True
-            first = min(self.by_step)
-            sock.sendall(b"".join(self.by_step.pop(first)))  # PX4 speaks first
-            last = max(self.by_step) if self.by_step else first
-            while True:
-                data = sock.recv(65536)
-                if not data:
-                    break
-                for m in mav.parse_buffer(data) or []:
-                    self.received.append(m)
-                    if m.get_type() == "HIL_SENSOR":
-                        sock.sendall(b"".join(self.by_step.pop(m.time_usec, [])))
-                        if m.time_usec >= last:
-                            return
-        except Exception as exc:  # reported by the test
-            self.error = exc
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    by_step: dict[int, list[bytes]] = defaultdict(list)
+    for stamp, m in frames:
+        by_step[stamp].append(m.get_msgbuf())
+    opening = b"".join(by_step.pop(min(by_step)))
+    last = max(by_step)
+    return Px4Peer(port, opening, lambda m: b"".join(by_step.pop(m.time_usec, [])),
+                   lambda m: m.time_usec >= last)
 
 
 @pytest.mark.timeout(120)
@@ -87,12 +56,12 @@ def test_the_simulator_side_sends_again_what_real_px4_received(tmp_path) -> None
     spec = load_mission(DATA / "mission.yaml")
     fv = fly_views(spec)
     physics = fv.physics
-    port = _free_port()
+    port = free_tcp_port()
     loop = Px4InTheLoop(physics, fv.rate_loops, ground_start(spec, physics),
                         HilConfig(speed=None, seed=spec.simulation.seed, sensors=SensorConfig(),
                                   port_base=port))
     sent_then = _frames(DATA / "sim-0-to-px4.tlog.gz", tmp_path)
-    px4 = RecordedPx4(port, _frames(DATA / "sim-0-from-px4.tlog.gz", tmp_path))
+    px4 = _recorded_px4(port, _frames(DATA / "sim-0-from-px4.tlog.gz", tmp_path))
     px4.start()
     try:
         assert loop.connect(10.0) == []
