@@ -72,6 +72,21 @@ def _solve3(a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2, x):
 
 
 @njit(cache=True, inline="always")
+def _solve_mq(m00, m01, m02, m11, m12, m22, r0, r1, r2, a):
+    """a = M_q^-1 r for the symmetric positive definite M_q, by its adjugate (into ``a``)."""
+    c00 = m11 * m22 - m12 * m12
+    c01 = m12 * m02 - m01 * m22
+    c02 = m01 * m12 - m11 * m02
+    c11 = m00 * m22 - m02 * m02
+    c12 = m01 * m02 - m00 * m12
+    c22 = m00 * m11 - m01 * m01
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    a[0] = (c00 * r0 + c01 * r1 + c02 * r2) / det
+    a[1] = (c01 * r0 + c11 * r1 + c12 * r2) / det
+    a[2] = (c02 * r0 + c12 * r1 + c22 * r2) / det
+
+
+@njit(cache=True, inline="always")
 def cable_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, taut, contact, mu, v_l0, v_l1,
                         a_l, ddq, T):
     """Reduced model (3) over the taut cables, with the load free or on the ground.
@@ -114,17 +129,8 @@ def cable_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, taut, contact, mu, 
         m12 += m * q1 * q2
         m22 += m * q2 * q2
     F_quads[n, 0], F_quads[n, 1], F_quads[n, 2] = 0.0, 0.0, 0.0
-    if contact == AIRBORNE:  # M_q is symmetric positive definite: solve by its adjugate
-        c00 = m11 * m22 - m12 * m12
-        c01 = m12 * m02 - m01 * m22
-        c02 = m01 * m12 - m11 * m02
-        c11 = m00 * m22 - m02 * m02
-        c12 = m01 * m02 - m00 * m12
-        c22 = m00 * m11 - m01 * m01
-        det = m00 * c00 + m01 * c01 + m02 * c02
-        a_l[0] = (c00 * r0 + c01 * r1 + c02 * r2) / det
-        a_l[1] = (c01 * r0 + c11 * r1 + c12 * r2) / det
-        a_l[2] = (c02 * r0 + c12 * r1 + c22 * r2) / det
+    if contact == AIRBORNE:
+        _solve_mq(m00, m01, m02, m11, m12, m22, r0, r1, r2, a_l)
     elif contact == RESTING:
         a_l[0], a_l[1], a_l[2] = 0.0, 0.0, 0.0
         F_quads[n, 0], F_quads[n, 1], F_quads[n, 2] = r2, -r0, -r1
@@ -143,7 +149,7 @@ def cable_accelerations(q, dq, F_quads, F_load, m_l, m_q, l, taut, contact, mu, 
             a_l[2] = 0.0
         else:  # Painleve's case (a taut cable pulling the slide up against friction):
             N = -1.0  # no consistent contact force; the load leaves the ground instead
-            _solve3(m00, m01, m02, m01, m11, m12, m02, m12, m22, r0, r1, r2, a_l)
+            _solve_mq(m00, m01, m02, m11, m12, m22, r0, r1, r2, a_l)
         F_quads[n, 0], F_quads[n, 1], F_quads[n, 2] = N, -mu * N * u0, -mu * N * u1
     for i in range(n):
         if taut[i] < 0.5:
