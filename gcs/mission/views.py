@@ -10,7 +10,8 @@ latency compensation, link faults) are ``gcs.app.views``.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+import weakref
+from dataclasses import fields, replace
 
 import numpy as np
 
@@ -134,18 +135,32 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
 
 
 # --- ground to ground (gcs.control.pickup) ----------------------------------------------
+_PLANS: dict[int, tuple[weakref.ref, PickupPlan | None]] = {}
+
+
 def pickup_plan(spec: MissionSpec) -> PickupPlan | None:
-    """The ground-to-ground timeline of a mission with that section (else None)."""
+    """The ground-to-ground timeline of a mission with that section (else None), built
+    once per spec: a run asks for it from its views, controllers, lifecycle and
+    preflight, and they must all fly the one plan (the plan is immutable)."""
+    hit = _PLANS.get(id(spec))
+    if hit is not None and hit[0]() is spec:
+        return hit[1]
+    plan = _build_pickup_plan(spec)
+    for key in [k for k, (ref, _) in _PLANS.items() if ref() is None]:
+        del _PLANS[key]
+    _PLANS[id(spec)] = (weakref.ref(spec), plan)
+    return plan
+
+
+def _build_pickup_plan(spec: MissionSpec) -> PickupPlan | None:
     g = spec.ground_to_ground
     if g is None:
         return None
     sched = schedule(spec)
     shares = tension_ratios(sched.beta, sched.cable_azimuths(), sched.min_tension_share)
-    timing = PickupTiming(
-        climb_speed_mps=g.climb_speed_mps, takeoff_s=g.takeoff_s,
-        tension_ramp_s=g.tension_ramp_s, lift_speed_mps=g.lift_speed_mps, lift_s=g.lift_s,
-        setdown_s=g.setdown_s, touchdown_speed_mps=g.touchdown_speed_mps,
-        release_s=g.release_s, land_s=g.land_s)
+    # the section's speeds and durations, by their shared names
+    timing = PickupTiming(**{f.name: getattr(g, f.name) for f in fields(PickupTiming)
+                             if f.name in type(g).model_fields})
     return plan_pickup(trajectory(spec), spec.duration_s, hover_cable_directions(spec),
                        [v.cable_length for v in spec.vehicles],
                        shares * spec.load.mass * spec.simulation.gravity, g.stand_ratio,
@@ -174,14 +189,17 @@ def vehicle_phase_config(spec: MissionSpec) -> ControllerConfig:
 
 def mission_controller(spec: MissionSpec, config: ControllerConfig,
                        reference: Trajectory) -> Controller | GroundToGroundController:
-    """The controller a run flies on ``reference``: ``config``'s, or for a ground-to-ground
-    mission that one inside the plan (``reference`` is then the plan's load reference)."""
+    """The controller a run flies on ``reference`` (``flown_reference(spec)`` or a
+    take-off anchored on it): ``config``'s, or for a ground-to-ground mission that one
+    inside the plan, whose load reference ``reference`` then is."""
     plan = pickup_plan(spec)
     if plan is None:
         return make_controller(config, reference)
-    vehicle_law = FreeFlyingLaw(vehicle_phase_config(spec), plan.load_reference)
-    return GroundToGroundController(make_controller(config, plan.load_reference),
-                                    vehicle_law, plan)
+    if reference is not plan.load_reference:
+        raise ValueError("reference: a ground-to-ground mission flies its plan's load "
+                         "reference (flown_reference)")
+    vehicle_law = FreeFlyingLaw(vehicle_phase_config(spec), reference)
+    return GroundToGroundController(make_controller(config, reference), vehicle_law, plan)
 
 
 def flown_reference(spec: MissionSpec) -> Trajectory:
