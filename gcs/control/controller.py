@@ -45,6 +45,12 @@ class Controller:
             return None
         return getattr(self._law, "m_l", self.config.load.mass)  # the free-flying law's: fixed
 
+    @property
+    def load_drag(self) -> np.ndarray | None:
+        """The observed forces (n + 1, 4) [d0_N, d0_E, d0_D, c], d = d0 - c v, on the load
+        and each vehicle (``gcs.control.disturbance``); None where none is observed."""
+        return getattr(self._law, "observed_drag", None)
+
     def reset(self) -> None:
         self._law.reset()
         self._last = None
@@ -60,7 +66,8 @@ class Controller:
         return predict(state, dt, load_mass=self.load_mass,
                        quad_masses=self._mQ, cable_lengths=self._l, gravity=cfg.gravity,
                        thrust_n=last.thrust_n, body_rates=last.body_rates,
-                       thrust_vectors=last.thrust_vectors if ideal else None)
+                       thrust_vectors=last.thrust_vectors if ideal else None,
+                       load_drag=self.load_drag)
 
     def compute(self, state: ControllerState) -> ControlOutput:
         if state.n != self.config.n:

@@ -9,6 +9,7 @@ import numpy as np
 from gcs.flatness.frame import tension_ratios
 
 from .cooperative_law import DIAG_WIDTH, law_outputs, outer_loop
+from .disturbance import CableSystemDragObserver
 from .filters import DirtyDerivative, tangent
 from .inner_loop import backstepping_rates, rate_law, thrust_direction
 from .load_mass import LoadMassEstimator
@@ -91,6 +92,14 @@ class CooperativeLaw:
         self._mass = LoadMassEstimator(self.m_l, self.mQ,
                                        np.array([v.max_thrust_n for v in config.vehicles]),
                                        gains.load_mass_time_constant_s, config.gravity)
+        self._observer = (CableSystemDragObserver(
+            self.m_l, self.mQ, np.array([v.max_thrust_n for v in config.vehicles]),
+            config.gravity, gains.disturbance_observer_hz)
+                          if gains.disturbance_observer_hz > 0.0 else None)
+        # the observed forces d^ = d0 - c v, rows [d0_N, d0_E, d0_D, c]: the load's, then
+        # each vehicle's
+        self._drag = np.zeros((n + 1, 4))
+        self._tension = np.zeros(n)  # the tension command T*_i last sent (8)
         self._cons = np.ascontiguousarray(np.vstack([self.mQ, self.l, self.cb, self.sb,
                                                      self.ca, self.sa, self.c]))
         self._eps_fz = 1e-9 * self.m_l * config.gravity
@@ -109,10 +118,20 @@ class CooperativeLaw:
         tau_f = config.filter_time_constant_s
         self._filters = [DirtyDerivative(tau_f) for _ in range(3)]
 
+    @property
+    def observed_drag(self) -> np.ndarray | None:
+        """(n + 1, 4) [d0_N, d0_E, d0_D, c] of the observed forces d = d0 - c v on the load
+        and each vehicle; None when the observer is off."""
+        return None if self._observer is None else self._drag
+
     def reset(self) -> None:
         for flt in self._filters:
             flt.reset()
         self._integral.reset()
+        if self._observer is not None:
+            self._observer.reset()
+            self._drag[:] = 0.0
+            self._tension[:] = 0.0
         self._mass.reset()
         self.m_l = self._scal[0] = self._mass.mass
 
@@ -121,7 +140,7 @@ class CooperativeLaw:
         try:
             outer_loop(X, st.x_l, st.v_l, st.q, st.dq, self._scal, self._cons, analytic,
                        need_fdot, self._qd_ext, self._f, self._qd, self._Td, self._ew,
-                       self._diag, self._integral.term)
+                       self._diag, self._integral.term, self._drag)
         except ZeroDivisionError:
             raise SingularReferenceError(
                 f"t = {st.t:.3f} s: commanded total tension is zero or horizontal "
@@ -136,6 +155,12 @@ class CooperativeLaw:
         if self._mass.tau > 0.0:
             self.m_l = self._scal[0] = self._mass.update(t, st.R, self._thrust, st.v_Q,
                                                          st.v_l)
+        if self._observer is not None:  # F = m_l (g e3 - a_d) + d^ (gcs.control.disturbance)
+            # learnt once the load's mass is known: a mass off the belief is a force along
+            # the acceleration, which the fit took for a drag and took 20 s to forget
+            learn = self._mass.settled(t)
+            self._drag[:] = self._observer.observe(t, st.v_l, st.v_Q, st.R, self._thrust,
+                                                   self._tension, st.q, self.m_l, learn)
         if not self.analytic:  # the paper's option: filtered q_id', q_id''
             self._outer(X, st, False, False)
             qd0 = self._qd[:, 0].copy()
@@ -143,6 +168,9 @@ class CooperativeLaw:
             self._qd_ext[:, 1] = d1
             self._qd_ext[:, 2] = self._filters[1].update(d1, t)
         self._outer(X, st, self.analytic, self.need_fdot)
+        if self._observer is not None:  # T*_i = q_i . (T_id q_id), floored (8)
+            self._tension[:] = np.maximum(
+                np.einsum("ij,ij->i", st.q, self._qd[:, 0]) * self._Td[:, 0], self._scal[7])
         f = self._f
         v_load, v_cable, Fz, finite = self._diag.tolist()  # Fz: vertical part of sum T_id q_id
         # relative round-off floor: F = 0 exactly is the singular point itself

@@ -2,9 +2,13 @@
 
 Everything of one control step runs in one compiled function, order by order:
 
-- load PD (section 3.3): F = T_t q_t = m_l (g e3 - x_ld'' - k_x x~ - k_v v~ - k_i I),
+- load PD (section 3.3): F = T_t q_t = m_l (g e3 - x_ld'' - k_x x~ - k_v v~ - k_i I) + d^,
   x~ = x_ld - x_l, v~ = v_ld - v_l, I = int x~ dt (integral action, not the paper's: 0
-  unless a mission sets k_i; its derivatives along the loop are x~, v~, a~);
+  unless a mission sets k_i; its derivatives along the loop are x~, v~, a~), d^ the
+  observed external force on the load (``gcs.control.disturbance``; 0 when
+  off), a constant force and a linear drag, d^ = d0 - c v_l, so d^(k) = -c x_l^(k+1)
+  along the loop (held constant, the flat map's q_id' was wrong by d^' / |F| and a
+  0.3 N drag turning with the circle left 0.2 m);
 - flat map (eqs. 4, 5, 22): q_id, T_id from F (``gcs.flatness.frame``);
 - tension command (8): T*_i = q_i . (T_id q_id), never below T_min (a cable can only
   pull: where q_i has turned far from q_id, (8) asks for a push; the command is then
@@ -13,12 +17,15 @@ Everything of one control step runs in one compiled function, order by order:
   e_q = q - q_d, e_w = q' - w_d x q, w_d = q_d x q_d',
   tau = Pi_q(-k_q e_q - k_w e_w + w_d' x q + w_d x q'), so V_q' = -k_w |e_w|^2;
 - thrust map (section 3.4, corrected 16a/16b): f_i = T_Qi r_Qi =
-  T*_i q_i + m_Qi (g e3 - a_l) + m_Qi l_i (tau_i - |q_i'|^2 q_i), which is
-  u_i q_i + Pi_qi f_i with the two mappings of paper-notes.md.
+  T*_i q_i + m_Qi (g e3 - a_l) + m_Qi l_i (tau_i - |q_i'|^2 q_i) + d^_i, which is
+  u_i q_i + Pi_qi f_i with the two mappings of paper-notes.md; d^_i = d0_i - c_i v_Qi
+  the force observed on vehicle i.
 
 The time derivatives of q_id (and of f_i, for r*') are taken along the closed loop of
 the reduced model (3) with f_i applied exactly: then the tensions are T*_i, so
-a_l = g e3 - (1/m_l) sum T*_j q_j and q_i'' = -|q_i'|^2 q_i + tau_i. The k-th
+a_l = g e3 + (d^ - sum T*_j q_j) / m_l (the observed force acts on the load; left
+out, each vehicle's thrust would expect the load m_Qi d^ / m_l short) and
+q_i'' = -|q_i'|^2 q_i + tau_i. The k-th
 derivative of F needs a_l^(k-2), which needs q^(k-2) and F^(k-2): one order at a time.
 """
 
@@ -67,9 +74,11 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
                dq_meas: np.ndarray, scal: np.ndarray, cons: np.ndarray,
                analytic: bool, need_fdot: bool, qd_ext: np.ndarray,
                f_out: np.ndarray, qd_out: np.ndarray, Td_out: np.ndarray,
-               ew_out: np.ndarray, diag: np.ndarray, integral: np.ndarray) -> None:
+               ew_out: np.ndarray, diag: np.ndarray, integral: np.ndarray,
+               drag: np.ndarray) -> None:
     """One outer-loop step. X: (6, 3) reference jet x_ld^(0..5). q_meas, dq_meas: (n, 3).
-    integral: (3,) k_i I, the load error's integral term (m/s^2).
+    integral: (3,) k_i I, the load error's integral term (m/s^2). drag: (3,) the
+    observed force on the load d^ = d0 - c v_l as [d0_N, d0_E (N), c (N s/m)].
 
     The constants come packed (fewer arguments: the call overhead grows with each):
     scal = [m_l, g, k_x, k_v, k_q, k_w, k_i, T_min], cons (7, n) the rows
@@ -107,6 +116,7 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
     sdot = np.zeros((n, 2))
     tau = np.zeros((n, 2, 3))
     tmp = np.empty(3)
+    dk = np.zeros(3)  # d^(k), the observed force's k-th derivative
     for m in range(3):
         xl[0, m] = x_l[m]
         xl[1, m] = v_l[m]
@@ -122,6 +132,9 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
             ki = integral[m] if k == 0 else k_i * (X[k - 1, m] - xl[k - 1, m])
             F[k, m] = m_l * (-X[k + 2, m] - k_x * (X[k, m] - xl[k, m])
                              - k_v * (X[k + 1, m] - xl[k + 1, m]) - ki)
+        for m in range(3):
+            dk[m] = (drag[0, m] if k == 0 else 0.0) - drag[0, 3] * xl[k + 1, m]
+            F[k, m] += dk[m]
         F[k, 2] += m_l * g if k == 0 else 0.0
         cable_targets_k(F, nF, xp, u, nu, yp, zp, k, cb, sb, ca, sa, c, qd_out, Td_out, td)
         if not analytic:
@@ -139,7 +152,7 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
                 p[i, 1] = dot_k(q[i, 1:], q[i, 1:], 1)
         if k <= 2:
             for m in range(3):
-                xl[k + 2, m] = g if (k == 0 and m == 2) else 0.0
+                xl[k + 2, m] = dk[m] / m_l + (g if k == 0 and m == 2 else 0.0)
             for i in range(n):
                 Ts[i, k] = dot_k(q[i], td[i], k)
                 if k == 0 and Ts[i, 0] < t_min:
@@ -159,7 +172,7 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
                     q[i, 3, m] = tau[i, 1, m] - tmp[m]
     if not analytic:  # a_l with the tensions of (8) at order 0
         for m in range(3):
-            xl[2, m] = g if m == 2 else 0.0
+            xl[2, m] = (g if m == 2 else 0.0) + (drag[0, m] - drag[0, 3] * xl[1, m]) / m_l
         for i in range(n):
             Ts[i, 0] = max(dot_k(q[i], td[i], 0), t_min)
             for m in range(3):
@@ -170,10 +183,14 @@ def outer_loop(X: np.ndarray, x_l: np.ndarray, v_l: np.ndarray, q_meas: np.ndarr
             f_out[i, 0, m] = Ts[i, 0] * q[i, 0, m] + mQ[i] * l[i] * q[i, 2, m] \
                 + mQ[i] * ((g if m == 2 else 0.0) - xl[2, m])
             ew_out[i, m] = ew[i, 0, m]
+        for m in range(3):  # d^_i = d0_i - c_i v_Qi, v_Qi = v_l - l_i q_i'
+            f_out[i, 0, m] += drag[1 + i, m] - drag[1 + i, 3] * (xl[1, m] - l[i] * q[i, 1, m])
         if kmax == 3:
             scale_k(Ts[i], q[i], 1, tmp)
             for m in range(3):
                 f_out[i, 1, m] = tmp[m] - mQ[i] * xl[3, m] + mQ[i] * l[i] * q[i, 3, m]
+            for m in range(3):
+                f_out[i, 1, m] -= drag[1 + i, 3] * (xl[2, m] - l[i] * q[i, 2, m])
         else:
             for m in range(3):
                 f_out[i, 1, m] = 0.0

@@ -49,6 +49,11 @@ class LoadMassEstimator:
         self._lp_vQ = np.zeros(self.mQ.shape[0])
         self._lp_vl = 0.0
 
+    def settled(self, t: float) -> bool:
+        """True once the estimate is in use (always, when it is off)."""
+        return self.tau <= 0.0 or (self._t0 is not None
+                                   and t - self._t0 >= SETTLE_TIME_CONSTANTS * self.tau)
+
     def update(self, t: float, R: np.ndarray, thrust_n: np.ndarray, v_Q: np.ndarray,
                v_l: np.ndarray) -> float:
         """Advance to t: R (n, 3, 3) attitudes, thrust_n (n,) the last commanded

@@ -115,6 +115,13 @@ class LoadModel:
         object.__setattr__(self, "mass", _positive("mass", self.mass))
 
 
+def _bandwidth(hz: float) -> float:
+    hz = float(hz)
+    if not (math.isfinite(hz) and hz >= 0.0):
+        raise ValueError(f"disturbance_observer_hz: must be finite and >= 0, got {hz!r}")
+    return hz
+
+
 @dataclass(frozen=True)
 class CooperativeGains:
     """Gains of the cascade (Theorems 4 and 5).
@@ -135,6 +142,9 @@ class CooperativeGains:
     cannot push (None: (8) as it is). Opt-in: with a dead rotor on one vehicle
     (tests/reliability/test_vehicle_faults.py) the floor made the *other* vehicle tilt
     past 60 deg first, so the abort named the healthy one.
+    disturbance_observer_hz: bandwidth (Hz) of the observer of the horizontal external
+    force on the load and its vehicles together (``gcs.control.disturbance``, added to
+    the load loop's F); 0 turns it off.
     """
 
     k_x: float
@@ -149,11 +159,14 @@ class CooperativeGains:
     integral_zone_m: float = 0.5
     load_mass_time_constant_s: float = 0.0
     min_tension_command_n: float | None = None
+    disturbance_observer_hz: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("k_x", "k_v", "k_q", "k_w", "k_Q", "k_yaw", "inner_weight",
                      "integral_limit_mps2", "integral_zone_m"):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        object.__setattr__(self, "disturbance_observer_hz",
+                           _bandwidth(self.disturbance_observer_hz))
         object.__setattr__(self, "k_i", _nonnegative("k_i", self.k_i))
         object.__setattr__(self, "load_mass_time_constant_s",
                            _nonnegative("load_mass_time_constant_s",
@@ -185,10 +198,8 @@ class FreeFlyingGains:
     def __post_init__(self) -> None:
         for name in ("k_x", "k_v", "k_Q", "k_yaw"):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
-        hz = float(self.disturbance_observer_hz)
-        if not (math.isfinite(hz) and hz >= 0.0):
-            raise ValueError(f"disturbance_observer_hz: must be finite and >= 0, got {hz!r}")
-        object.__setattr__(self, "disturbance_observer_hz", hz)
+        object.__setattr__(self, "disturbance_observer_hz",
+                           _bandwidth(self.disturbance_observer_hz))
 
 
 @dataclass(frozen=True)

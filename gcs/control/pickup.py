@@ -245,6 +245,11 @@ class GroundToGroundController:
         return self.carry.load_mass if self._carrying() else None
 
     @property
+    def load_drag(self) -> np.ndarray | None:
+        """The carry's observed force on the load while it flies (None outside)."""
+        return self.carry.load_drag if self._carrying() else None
+
+    @property
     def known_forces(self) -> np.ndarray | None:
         """(n, 3) N: each cable's planned pull on its vehicle, ``s(t) T_i0 q_i0`` towards
         the load, outside the carry (None inside: the load model has the cables)."""

@@ -14,10 +14,13 @@ def predict(state: ControllerState, dt: float, *, load_mass: float | None,
             quad_masses: np.ndarray, cable_lengths: np.ndarray | None, gravity: float,
             thrust_n: np.ndarray | None = None, body_rates: np.ndarray | None = None,
             thrust_vectors: np.ndarray | None = None, substeps: int = 2,
-            external_forces: np.ndarray | None = None) -> ControllerState:
+            external_forces: np.ndarray | None = None,
+            load_drag: np.ndarray | None = None) -> ControllerState:
     """Integrate model (3) (free quads when ``load_mass`` is None: a load in ``state``
     then moves on at its measured velocity, and ``external_forces`` (n, 3) N act on the
-    quads besides their thrust, a cable's known pull) for ``dt`` s.
+    quads besides their thrust, a cable's known pull) for ``dt`` s. ``load_drag``: the
+    observed forces (n + 1, 4) [d0_N, d0_E, d0_D, c], d = d0 - c v, on the load and then on
+    each vehicle (``gcs.control.disturbance``; None: none).
 
     The command is held: either ``thrust_vectors`` (n, 3) T_Qi r_Qi (ideal thrust,
     attitude unchanged), or ``thrust_n`` (n,) N with the attitude turning at
@@ -58,5 +61,7 @@ def predict(state: ControllerState, dt: float, *, load_mass: float | None,
     l = np.asarray(cable_lengths, dtype=float)
     x_l, v_l, q, dq, x_Q, v_Q, R_new = predict_state(
         state.x_l, state.v_l, state.q, state.dq, state.R, thrust, rates, f_fixed, ideal,
-        float(load_mass), mQ, l, float(gravity), float(dt), int(substeps))
+        float(load_mass), mQ, l, float(gravity), float(dt), int(substeps),
+        np.zeros((state.n + 1, 4)) if load_drag is None
+        else np.asarray(load_drag, dtype=float))
     return ControllerState.trusted(state.t + dt, R_new, state.omega, x_l, v_l, q, dq, x_Q, v_Q)

@@ -4,7 +4,10 @@ Same equations as ``model.reduced_accelerations`` (tested against it and against
 sim_bridge): M_q = m_l I + sum m_Qi q_i q_i^T, alpha_i = q_i . f_i + m_Qi l_i |q_i'|^2,
 v_l' = g e3 - M_q^-1 sum alpha_i q_i, q_i'' = -|q_i'|^2 q_i + Pi_qi(f_i / m_Qi -
 M_q^-1 sum alpha_j q_j) / l_i. Thrust f_i = T_Qi R_i(tau) e3 with R_i(tau) =
-R_i exp(S(omega_i) tau) (body rates held), or a fixed vector (ideal thrust).
+R_i exp(S(omega_i) tau) (body rates held), or a fixed vector (ideal thrust). An
+observed force on the load, d = d0 - c v_l (``gcs.control.disturbance``), enters as
+M_q (g e3 - v_l') = sum alpha_i q_i - d; one on vehicle i, d_i = d0_i - c_i v_Qi, as
+its thrust f_i - d_i.
 """
 
 from __future__ import annotations
@@ -62,9 +65,19 @@ def solve3(M: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 
 @njit(cache=True)
 def _deriv(x: np.ndarray, f: np.ndarray, m_l: float, mQ: np.ndarray, l: np.ndarray,
-           g: float, dx: np.ndarray) -> None:
-    """x = [x_l, v_l, q_1, dq_1, ..., q_n, dq_n]; dx its derivative."""
+           g: float, drag: np.ndarray, dx: np.ndarray) -> None:
+    """x = [x_l, v_l, q_1, dq_1, ..., q_n, dq_n]; dx its derivative. drag (n + 1, 4):
+    the observed forces [d0_N, d0_E, d0_D, c], d = d0 - c v, on the load and then on
+    each vehicle."""
     n = mQ.shape[0]
+    fe = np.empty((n, 3))  # thrust less the vehicle's observed force
+    for i in range(n):
+        o = 6 + 6 * i
+        for m in range(3):
+            fe[i, m] = f[i, m]
+        for m in range(3):
+            fe[i, m] -= drag[1 + i, m] - drag[1 + i, 3] * (x[3 + m] - l[i] * x[o + 3 + m])
+    f = fe
     M = np.zeros((3, 3))
     rhs = np.zeros(3)
     for m in range(3):
@@ -80,6 +93,8 @@ def _deriv(x: np.ndarray, f: np.ndarray, m_l: float, mQ: np.ndarray, l: np.ndarr
             rhs[a] += alpha[i] * x[o + a]
             for b in range(3):
                 M[a, b] += mQ[i] * x[o + a] * x[o + b]
+    for m in range(3):
+        rhs[m] -= drag[0, m] - drag[0, 3] * x[3 + m]
     s = np.empty(3)
     solve3(M, rhs, s)
     for m in range(3):
@@ -103,7 +118,8 @@ def _deriv(x: np.ndarray, f: np.ndarray, m_l: float, mQ: np.ndarray, l: np.ndarr
 @njit(cache=True)
 def predict_coupled(x0: np.ndarray, R: np.ndarray, thrust: np.ndarray, rates: np.ndarray,
                     f_fixed: np.ndarray, ideal: bool, m_l: float, mQ: np.ndarray,
-                    l: np.ndarray, g: float, dt: float, substeps: int) -> np.ndarray:
+                    l: np.ndarray, g: float, dt: float, substeps: int,
+                    drag: np.ndarray) -> np.ndarray:
     """RK4 of model (3) over dt; returns the packed state (q renormalised)."""
     n = mQ.shape[0]
     h = dt / substeps
@@ -128,19 +144,19 @@ def predict_coupled(x0: np.ndarray, R: np.ndarray, thrust: np.ndarray, rates: np
                     for m in range(3):
                         f[i, m] = thrust[i] * r[m]
             if stage == 0:
-                _deriv(x, f, m_l, mQ, l, g, k1)
+                _deriv(x, f, m_l, mQ, l, g, drag, k1)
             elif stage == 1:
                 for j in range(x.shape[0]):
                     xs[j] = x[j] + 0.5 * h * k1[j]
-                _deriv(xs, f, m_l, mQ, l, g, k2)
+                _deriv(xs, f, m_l, mQ, l, g, drag, k2)
             elif stage == 2:
                 for j in range(x.shape[0]):
                     xs[j] = x[j] + 0.5 * h * k2[j]
-                _deriv(xs, f, m_l, mQ, l, g, k3)
+                _deriv(xs, f, m_l, mQ, l, g, drag, k3)
             else:
                 for j in range(x.shape[0]):
                     xs[j] = x[j] + h * k3[j]
-                _deriv(xs, f, m_l, mQ, l, g, k4)
+                _deriv(xs, f, m_l, mQ, l, g, drag, k4)
         for j in range(x.shape[0]):
             x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
         tau += h
@@ -159,7 +175,7 @@ def predict_coupled(x0: np.ndarray, R: np.ndarray, thrust: np.ndarray, rates: np
 def predict_state(x_l: np.ndarray, v_l: np.ndarray, q: np.ndarray, dq: np.ndarray,
                   R: np.ndarray, thrust: np.ndarray, rates: np.ndarray, f_fixed: np.ndarray,
                   ideal: bool, m_l: float, mQ: np.ndarray, l: np.ndarray, g: float,
-                  dt: float, substeps: int) -> tuple:
+                  dt: float, substeps: int, drag: np.ndarray) -> tuple:
     """``predict_coupled`` on unpacked arrays: returns (x_l, v_l, q, dq, x_Q, v_Q, R'),
     R' = ``rotate_all(R, rates, dt)`` (R itself for the ideal-thrust command)."""
     n = mQ.shape[0]
@@ -170,7 +186,8 @@ def predict_state(x_l: np.ndarray, v_l: np.ndarray, q: np.ndarray, dq: np.ndarra
         for i in range(n):
             x0[6 + 6 * i + m] = q[i, m]
             x0[9 + 6 * i + m] = dq[i, m]
-    x = predict_coupled(x0, R, thrust, rates, f_fixed, ideal, m_l, mQ, l, g, dt, substeps)
+    x = predict_coupled(x0, R, thrust, rates, f_fixed, ideal, m_l, mQ, l, g, dt, substeps,
+                        drag)
     xl = x[0:3].copy()
     vl = x[3:6].copy()
     qn = np.empty((n, 3))

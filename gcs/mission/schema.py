@@ -61,8 +61,9 @@ class GainsSpec(Section):
     Lyapunov function (20) for the backstepping rate law.
 
     The free-flying kinds use ``k_x``, ``k_v`` on each vehicle's position, ``k_Q`` and
-    ``k_yaw``; the others are ignored there. ``disturbance_observer_hz`` (free-flying
-    kinds): bandwidth of the horizontal force observer (0: off). ``k_i`` (cooperative
+    ``k_yaw``; the others are ignored there. ``disturbance_observer_hz``: bandwidth of
+    the horizontal force observer (0: off), on each vehicle (free-flying kinds) or on
+    the load and its vehicles together (cooperative kinds). ``k_i`` (cooperative
     kinds, 1/s^3, 0: off): integral action on the load's position error, below
     k_x k_v; ``integral_limit_mps2`` bounds it, ``integral_zone_m`` is the error within
     which it integrates (gcs.control.cooperative.LoadIntegral).

@@ -112,7 +112,8 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
                                  integral_limit_mps2=g.integral_limit_mps2,
                                  integral_zone_m=g.integral_zone_m,
                                  load_mass_time_constant_s=g.load_mass_time_constant_s,
-                                 min_tension_command_n=g.min_tension_command_n)
+                                 min_tension_command_n=g.min_tension_command_n,
+                                 disturbance_observer_hz=g.disturbance_observer_hz)
     load = None
     if spec.load is not None:
         load = LoadModel(mass=c.load_mass_estimate or spec.load.mass)

@@ -174,6 +174,7 @@ class ControlCycle:
                 prepare(m.t)
                 self.compensator.set_known_forces(self.controller.known_forces)
             self.compensator.set_load_mass(getattr(self.controller, "load_mass", None))
+            self.compensator.set_load_drag(getattr(self.controller, "load_drag", None))
             state, delay = align_to_reference(m, R)
             state = self.compensator.predict(state, delay)
         else:

@@ -116,6 +116,12 @@ class LatencyCompensator:
         self._rotor_t: float | None = None  # the rotor thrust estimate is at this time
         self._rotor: np.ndarray | None = None
         self._external: np.ndarray | None = None
+        self._load_drag: np.ndarray | None = None
+
+    def set_load_drag(self, drag: np.ndarray | None) -> None:
+        """The controller's observed forces (n + 1, 4) [d0_N, d0_E, d0_D, c], d = d0 - c v,
+        on the load and each vehicle (``gcs.control.disturbance``); None: none."""
+        self._load_drag = drag
 
     def set_known_forces(self, forces: np.ndarray | None) -> None:
         """Forces (n, 3) N on the vehicles besides their thrust while they fly free of the
@@ -138,7 +144,8 @@ class LatencyCompensator:
         if m.ideal_thrust:
             return predict(state, m.horizon_s, load_mass=m.load_mass, quad_masses=self._mQ,
                            cable_lengths=self._l, gravity=m.gravity,
-                           thrust_vectors=self._thrust, substeps=1)
+                           thrust_vectors=self._thrust, substeps=1,
+                           load_drag=self._load_drag)
         if delay is not None:
             return self._predict_delayed(state, delay)
         # compiled: as array expressions each of the three operations per line costs ~1 us
@@ -152,7 +159,8 @@ class LatencyCompensator:
         return predict(state, dt, load_mass=m.load_mass, quad_masses=self._mQ,
                        cable_lengths=self._l, gravity=m.gravity, thrust_n=thrust,
                        body_rates=rates, substeps=1,
-                       external_forces=self._external if m.load_mass is None else None)
+                       external_forces=self._external if m.load_mass is None else None,
+                       load_drag=self._load_drag)
 
     def _segments(self, t_a: float, t_b: float, up: np.ndarray
                   ) -> list[tuple[float, np.ndarray, np.ndarray]]:
