@@ -9,7 +9,10 @@ vehicles:
 load: null
 controller:
   kind: free-flying-quad
-  gains: {k_x: 2.0, k_v: 2.5, k_Q: 25.0, disturbance_observer_hz: 1.0}  # SIH's drag: the force observer
+  gains: {k_x: 2.0, k_v: 2.5, k_Q: 25.0, disturbance_observer_hz: 1.0}  # SIH's drag: the drag observer
+  # EKF2 on SIH's noisy IMU reports velocity errors of 12-18 cm/s where its position is
+  # off by 7-9 cm: below 1 / 0.3 s the velocity is taken from the position (docs/px4.md)
+  velocity_from_position_s: 0.3
 trajectory:
   kind: circle
   center: [0.0, 0.0, -3.0]

@@ -51,6 +51,12 @@ class Controller:
         and each vehicle (``gcs.control.disturbance``); None where none is observed."""
         return getattr(self._law, "observed_drag", None)
 
+    @property
+    def vehicle_forces(self) -> np.ndarray | None:
+        """(n, 3) N: the observed external force on each free-flying vehicle
+        (``gcs.control.disturbance``); None where none is observed."""
+        return getattr(self._law, "observed_forces", None)
+
     def reset(self) -> None:
         self._law.reset()
         self._last = None

@@ -1,20 +1,17 @@
-"""Momentum observers of the horizontal external force: on each free-flying vehicle,
-and on the load and each of its vehicles.
+"""Drag observers: the external force on each body as a constant force and a linear
+drag, d = d0 - c v, fitted from its momentum (``DragObserver``).
 
-Newton for a body (or a system of bodies) of momentum p, NED:
-    p' = M g e3 + u + d,
-u the force the controller knows it applies (the rotors' thrust -T_i r_i, r_i = R_i e3,
-from the collective thrust last commanded and the measured attitude) and d what the
-model does not know: drag, wind, an unmodelled cable. The observer
-    p^' = M g e3 + u + d^,    d^ = L (p - p^)
-gives d^' = L (d - d^): the estimate follows the true force through a first-order lag
-of bandwidth L = 2 pi f (Hz), from measured velocities (no acceleration is
-differentiated). A steady or slowly turning force (SIH's 1 N s/m drag, or a steady
-wind's drag, around a circle turns at the circle's rate w) leaves a residual of
-about w / L of it.
+Newton for a body of momentum p, NED: p' = m g e3 + u + d, u the force the controller
+knows it applies (the rotors' thrust -T_i r_i, r_i = R_i e3, from the collective
+thrust last commanded and the measured attitude; a cable's pull) and d what the model
+does not know: drag, wind, an unmodelled cable.
 
-- ``HorizontalForceObserver``: one per vehicle, p_i = m_i v_i, u_i = -T_i r_i. The
-  position law adds d^_i to f*_i = T*_i r*_i (f* = m (g e3 - a_d) + d).
+- On each free-flying vehicle (``DragObserver``, u_i = -T_i r_i): the position law
+  adds d^_i to f*_i = T*_i r*_i (f* = m (g e3 - a_d) + d) and d^_i' = -c_i a_d to f*',
+  and the latency prediction integrates with d^_i. On ``px4-sitl-quad.yaml`` (SIH's
+  1 N s/m drag) against the emulated bridge with an ideal estimate, the mean error of
+  8.7 cm (a first-order force observer) became 7.0 cm with the drag model and 0.17 cm
+  with the prediction taking the force too (docs/px4.md).
 - ``CableSystemDragObserver``: the load and each vehicle on its cable, each fitting a
   constant force and a linear drag (``DragObserver``). The load loop adds the load's
   to its force F = sum T_id q_id (section 3.3) and each vehicle's thrust takes its own
@@ -41,43 +38,6 @@ import numpy as np
 MAX_GAP_S = 0.1  # a longer gap between samples restarts the observer
 SETTLE_TIME_CONSTANTS = 5.0  # the drag observer's output is used from 5 tau on...
 SETTLE_MIN_S = 1.0  # ...and at least 1 s after it started
-
-
-class HorizontalForceObserver:
-    def __init__(self, masses: np.ndarray, gravity: float, bandwidth_hz: float,
-                 limit_g: float = 0.5) -> None:
-        self.m = np.asarray(masses, dtype=float)
-        self.g = float(gravity)
-        self.gain = 2.0 * math.pi * bandwidth_hz
-        self.limit = limit_g * self.m * self.g  # N per vehicle
-        self.d = np.zeros((self.m.shape[0], 3))
-        self._p = np.zeros((self.m.shape[0], 2))
-        self._t: float | None = None
-
-    def reset(self) -> None:
-        self.d[:] = 0.0
-        self._t = None
-
-    def update(self, t: float, v: np.ndarray, R: np.ndarray, thrust: np.ndarray) -> np.ndarray:
-        """The estimate d^ (n, 3) N at ``t`` from velocities v (n, 3), attitudes R
-        (n, 3, 3) and the collective thrusts (n,) N acting since the last update."""
-        p = self.m[:, None] * v[:, :2]
-        h = None if self._t is None else t - self._t
-        self._t = t
-        if h is None or not 0.0 < h <= MAX_GAP_S:
-            self._p[:] = p
-            self.d[:] = 0.0
-            return self.d
-        push = -thrust[:, None] * R[:, :2, 2]  # horizontal part of -T r
-        self._p += h * (push + self.d[:, :2])
-        d = self.gain * (p - self._p)
-        norm = np.linalg.norm(d, axis=1)
-        over = norm > self.limit
-        if np.any(over):
-            d[over] *= (self.limit[over] / norm[over])[:, None]
-            self._p[over] = p[over] - d[over] / self.gain
-        self.d[:, :2] = d
-        return self.d
 
 
 class DragObserver:

@@ -39,3 +39,37 @@ class DirtyDerivative:
 def tangent(v: np.ndarray, unit: np.ndarray) -> np.ndarray:
     """Rows of v with their component along the unit rows of ``unit`` removed."""
     return v - np.einsum("ij,ij->i", v, unit)[:, None] * unit
+
+
+class PositionConsistentVelocity:
+    """A velocity estimate made consistent with its position estimate below 1/tau.
+
+    x^' = v + (x - x^) / tau, and the velocity given is v + (x - x^) / tau: a
+    complementary filter, the reported velocity above 1/tau and the position's
+    derivative below it, with no lag where the two agree (v = x' gives x^ = x). Why: an
+    EKF's velocity error need not be its position error's derivative (PX4 EKF2 on SIH's
+    noisy IMU: position errors of 7-9 cm but velocity errors of 12-18 cm/s, both
+    correlated over 2 s, docs/px4.md), and a PD on the two then holds an offset of
+    k_v / k_x times the velocity error.
+    """
+
+    def __init__(self, time_constant_s: float) -> None:
+        if not time_constant_s > 0.0:
+            raise ValueError(f"velocity_from_position_s: must be > 0, got {time_constant_s!r}")
+        self.tau = float(time_constant_s)
+        self.reset()
+
+    def reset(self) -> None:
+        self._x: np.ndarray | None = None
+        self._t = 0.0
+
+    def update(self, t: float, x: np.ndarray, v: np.ndarray) -> np.ndarray:
+        h = t - self._t
+        if self._x is None or not 0.0 < h <= 0.1:  # a gap (or the first sample): restart
+            self._x = np.array(x, dtype=float)
+            self._t = t
+            return np.array(v, dtype=float)
+        # backward Euler on x^: stable for any step
+        self._x = (self._x + h * (v + x / self.tau)) / (1.0 + h / self.tau)
+        self._t = t
+        return v + (x - self._x) / self.tau

@@ -15,7 +15,7 @@ from numba import njit
 
 from gcs.flatness.forward import FlatModel, flat_jets, total_tension_singularity
 
-from .disturbance import HorizontalForceObserver
+from .disturbance import DragObserver
 from .filters import DirtyDerivative, tangent
 from .inner_loop import rate_law, thrust_direction
 from .output import ControlOutput, LyapunovValues, Reference, fast_frozen
@@ -85,14 +85,22 @@ class FreeFlyingLaw:
         self._rates = np.zeros((n, 3))
         self._thrust = np.zeros(n)
         self._w0 = np.zeros((n, 3))
-        self._observer = (HorizontalForceObserver(self.mQ, config.gravity,
-                                                  gains.disturbance_observer_hz)
+        self._observer = (DragObserver(self.mQ, config.gravity, gains.disturbance_observer_hz,
+                                       horizontal=True)
                           if gains.disturbance_observer_hz > 0.0 else None)
+        self._d = np.zeros((n, 3))  # the observed force d^_i = d0_i - c_i v_i now
 
     def reset(self) -> None:
         self._filter.reset()
         if self._observer is not None:
             self._observer.reset()
+            self._d[:] = 0.0
+
+    @property
+    def observed_forces(self) -> np.ndarray | None:
+        """(n, 3) N: the drag observer's force on each vehicle at the last evaluation
+        (None when it is off), for the latency prediction."""
+        return None if self._observer is None else self._d
 
     def compute(self, st: ControllerState) -> ControlOutput:
         t = st.t
@@ -132,7 +140,12 @@ class FreeFlyingLaw:
         if extra is not None:
             self._f += extra
         if self._observer is not None:  # f* = m (g e3 - a_d) + d^ (gcs.control.disturbance)
-            self._f[:, 0] += self._observer.update(t, st.v_Q, st.R, self._thrust)
+            theta = self._observer.update(t, st.v_Q, -self._thrust[:, None] * st.R[:, :, 2])
+            c = theta[:, 3:4]
+            self._d[:] = theta[:, :3]
+            self._d[:, :2] -= c * st.v_Q[:, :2]  # d^ = d0 - c v
+            self._f[:, 0] += self._d
+            self._f[:, 1, :2] -= c * xQd[:, 2, :2]  # d^' = -c a, a the reference's
         thrust_direction(self._f, self._rstar, self._rsdot, self._Tstar)
         if not self.analytic:
             self._rsdot[:] = tangent(self._filter.update(self._rstar.copy(), t), self._rstar)

@@ -319,6 +319,7 @@ class ControllerConfig:
     cable_direction_derivative: DerivativeMode = "analytic"
     filter_time_constant_s: float = 0.02
     inner_loop_law: InnerLoopLaw = "cascade"
+    velocity_from_position_s: float = 0.0
     gravity: float = 9.80665
 
     def __post_init__(self) -> None:

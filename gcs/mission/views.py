@@ -130,6 +130,7 @@ def controller_config(spec: MissionSpec) -> ControllerConfig:
         r_star_derivative=c.r_star_derivative,
         cable_direction_derivative=c.cable_direction_derivative,
         filter_time_constant_s=c.filter_time_constant_s,
+        velocity_from_position_s=c.velocity_from_position_s,
         inner_loop_law=c.inner_loop_law,
         gravity=spec.simulation.gravity,
     )

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numba import njit
 
 from gcs.control import ControllerState, ControlOutput
+from gcs.control.filters import PositionConsistentVelocity
 from gcs.control.inner_loop import attitude_setpoints
 from gcs.control.output import fast_frozen
 from gcs.control.state_kernel import rotations_into
@@ -157,6 +158,8 @@ class ControlCycle:
             self._yaw_rate = np.asarray(config.schedule.yaw_rates(), dtype=float)
         self._offsets = (np.array([v.formation_offset for v in config.vehicles], dtype=float)
                          if config is not None else 0.0)
+        tau_v = getattr(config, "velocity_from_position_s", 0.0)
+        self._velocity = PositionConsistentVelocity(tau_v) if tau_v > 0.0 else None
         self.trajectory = trajectory
         self.thrust_models = list(thrust_models)
         self.recorder = recorder
@@ -167,12 +170,19 @@ class ControlCycle:
         return ControllerState.measured(m.t, R, m.omega, m.x_Q, m.v_Q, m.x_l, m.v_l)
 
     def step(self, m: Measurements) -> CycleResult:
+        if self._velocity is not None:
+            m = replace(m, v_Q=self._velocity.update(m.t, m.x_Q, m.v_Q))
         R = rotations(m.quat)
         if self.compensator is not None:
             prepare = getattr(self.controller, "prepare", None)  # a ground-to-ground plan's
+            known = None
             if prepare is not None:
                 prepare(m.t)
-                self.compensator.set_known_forces(self.controller.known_forces)
+                known = self.controller.known_forces
+            observed = getattr(self.controller, "vehicle_forces", None)
+            if observed is not None:  # the drag observer's, on free-flying vehicles
+                known = observed if known is None else known + observed
+            self.compensator.set_known_forces(known)
             self.compensator.set_load_mass(getattr(self.controller, "load_mass", None))
             self.compensator.set_load_drag(getattr(self.controller, "load_drag", None))
             state, delay = align_to_reference(m, R)

@@ -125,7 +125,8 @@ class LatencyCompensator:
 
     def set_known_forces(self, forces: np.ndarray | None) -> None:
         """Forces (n, 3) N on the vehicles besides their thrust while they fly free of the
-        load model (a ground-to-ground phase: each cable's planned pull); None: none."""
+        load model (a ground-to-ground phase: each cable's planned pull; the drag
+        observer's force on a free-flying vehicle); None: none."""
         self._external = forces
 
     def set_load_mass(self, mass: float | None) -> None:
