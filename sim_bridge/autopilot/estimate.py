@@ -3,11 +3,18 @@
 Real PX4 reports its EKF2 estimate, not the truth; on a shaking frame (PX4 SIH's
 vibration-like IMU noise) the estimate wanders by centimetres and degrees for seconds
 at a time, and a ground station flying on it tracks the wandering. Each error here is
-a first-order Gauss-Markov process per axis (stationary standard deviation, correlation
-time), the simplest model with that shape, identified against the real firmware in the
-loop (docs/px4.md): position, velocity, and the attitude as a small rotation in the body
-frame. Exact discretisation, e' = a e + std sqrt(1 - a^2) N(0, 1), a = exp(-dt / tau),
-so the statistics do not depend on how often it is sampled. Seeded: runs repeat.
+a Gauss-Markov process per axis (stationary standard deviation, correlation time: where
+its autocorrelation falls to 1/e), identified against the real firmware in the loop
+(docs/px4.md): position, velocity, and the attitude as a small rotation in the body
+frame. Velocity and attitude are first-order, e' = a e + std sqrt(1 - a^2) N(0, 1),
+a = exp(-dt / tau) (exact: the statistics do not depend on how often it is sampled).
+The position is second-order, that process passed through a second lag of the same
+time constant tau_2 = tau / 2.146 (autocorrelation (1 + t / tau_2) exp(-t / tau_2)):
+EKF2's position error is smooth, its increments growing in proportion to the lag (2-3 %
+of its standard deviation over 20 ms, 8-13 % over 0.1 s, on SIH's noisy IMU), where a
+first-order process's grow as the square root (15 % and 32 %), and a ground station
+that chased that roughness flew 45 % worse than against the real firmware. Seeded: runs
+repeat.
 """
 
 from __future__ import annotations
@@ -18,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 Vec3 = tuple[float, float, float]
+# (1 + x) exp(-x) = 1/e: the second-order process's 1/e time in units of its stage's
+SECOND_ORDER_1_OVER_E = 2.146
 
 
 @dataclass(frozen=True)
@@ -55,6 +64,7 @@ class EstimateErrors:
         self.rng = np.random.default_rng(seed)
         n = len(params)
         self.position = np.zeros((n, 3))
+        self._position_drive = np.zeros((n, 3))  # the first stage of the position's
         self.velocity = np.zeros((n, 3))
         self.attitude = np.zeros((n, 3))
         self._t: float | None = None
@@ -65,12 +75,18 @@ class EstimateErrors:
         if dt <= 0.0:
             return
         for i, p in enumerate(self.params):
-            for err, std, tau in ((self.position, p.position_std_m, p.position_tau_s),
+            tau_2 = p.position_tau_s / SECOND_ORDER_1_OVER_E
+            # the drive has the variance that leaves the lagged position its std
+            # (a lag of the same time constant halves a first-order process's variance)
+            for err, std, tau in ((self._position_drive, np.asarray(p.position_std_m)
+                                   * math.sqrt(2.0), tau_2),
                                   (self.velocity, p.velocity_std_mps, p.velocity_tau_s),
                                   (self.attitude, p.attitude_std_rad, p.attitude_tau_s)):
                 a = math.exp(-dt / tau)
                 err[i] = a * err[i] + np.asarray(std) * math.sqrt(1.0 - a * a) * \
                     self.rng.standard_normal(3)
+            a = math.exp(-dt / tau_2)
+            self.position[i] = a * self.position[i] + (1.0 - a) * self._position_drive[i]
 
 
 def rotated(quat: np.ndarray, body_rotvec: np.ndarray) -> np.ndarray:

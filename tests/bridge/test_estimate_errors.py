@@ -27,6 +27,10 @@ def test_each_error_is_a_gauss_markov_process_of_its_std_and_time_constant() -> 
     lag = int(round(1.9 / dt))  # the autocorrelation at one time constant: 1/e
     rho = [np.corrcoef(pos[:-lag, a], pos[lag:, a])[0, 1] for a in range(3)]
     np.testing.assert_allclose(rho, math.exp(-1.0), atol=0.06)
+    # smooth, as EKF2's position error is: its 20 ms increments are 2-3 % of its std
+    # (a first-order process of the same tau: sqrt(2 (1 - exp(-0.02 / 1.9))) = 14.5 %)
+    step = pos[2:] - pos[:-2]
+    assert np.all(step.std(axis=0) / pos.std(axis=0) < 0.05)
     assert np.all(errors.velocity == 0.0)  # zero std: no error
 
 
