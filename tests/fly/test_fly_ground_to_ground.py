@@ -62,8 +62,9 @@ def test_a_cable_slack_in_flight_is_reported_and_the_plant_flies_on(tmp_path) ->
     assert np.all(np.isfinite(engine.plant.sim.state_vector))
 
 
-@pytest.mark.parametrize("name", ["three-quad-pickup", "four-quad-pickup"])
-def test_three_and_four_vehicles_fly_from_the_ground_to_the_ground(tmp_path, name) -> None:
+@pytest.mark.parametrize("name", ["three-quad-pickup", "four-quad-pickup",
+                                  "px4-sitl-paper-circle"])
+def test_the_other_pickup_missions_fly_from_the_ground_to_the_ground(tmp_path, name) -> None:
     out = fly_mission(MISSIONS / f"{name}.yaml", tmp_path)
     m = out.metrics
     assert out.result.exit_code == 0 and m["completed"], out.result.abort_reason

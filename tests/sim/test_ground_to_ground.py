@@ -13,7 +13,8 @@ from sim_helpers import mission, run
 from gcs.control.pickup import PHASES, smoothstep
 from gcs.mission import views
 
-MISSIONS = ("paper-ground-to-ground", "three-quad-pickup", "four-quad-pickup")
+MISSIONS = ("paper-ground-to-ground", "three-quad-pickup", "four-quad-pickup",
+            "px4-sitl-paper-circle")
 
 
 @pytest.mark.parametrize("name", MISSIONS)
