@@ -61,15 +61,18 @@ class PositionConsistentVelocity:
 
     def reset(self) -> None:
         self._x: np.ndarray | None = None
+        self._v: np.ndarray | None = None
         self._t = 0.0
 
     def update(self, t: float, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         h = t - self._t
+        v = np.array(v, dtype=float)
         if self._x is None or not 0.0 < h <= 0.1:  # a gap (or the first sample): restart
             self._x = np.array(x, dtype=float)
-            self._t = t
-            return np.array(v, dtype=float)
-        # backward Euler on x^: stable for any step
-        self._x = (self._x + h * (v + x / self.tau)) / (1.0 + h / self.tau)
-        self._t = t
+            self._v, self._t = v, t
+            return v
+        # the velocity by the trapezoid (by its end value the output lagged half a step:
+        # 2.5 cm/s on the paper's circle), the correction implicit: stable for any step
+        self._x = (self._x + h * (0.5 * (v + self._v) + x / self.tau)) / (1.0 + h / self.tau)
+        self._v, self._t = v, t
         return v + (x - self._x) / self.tau

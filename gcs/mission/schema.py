@@ -109,7 +109,7 @@ class ControllerSpec(Section):
     # The vehicles' velocity made consistent with their position estimate below 1 / this
     # (s; 0: as the vehicle reports it): an EKF's velocity error need not be its
     # position error's derivative (docs/controller.md)
-    velocity_from_position_s: NonNegativeReal = 0.0
+    velocity_from_position_s: NonNegativeReal = 0.3
     inner_loop_law: Literal["cascade", "backstepping"] = "cascade"
     # What the vehicles are sent: body rates + thrust (the inner loop on the ground), or
     # the attitude R*_i (thrust direction r*_i, heading psi_i) + thrust, closed by PX4's
