@@ -108,7 +108,8 @@ class ControllerSpec(Section):
     filter_time_constant_s: Seconds = 0.02
     # The vehicles' velocity made consistent with their position estimate below 1 / this
     # (s; 0: as the vehicle reports it): an EKF's velocity error need not be its
-    # position error's derivative (docs/controller.md)
+    # position error's derivative (docs/controller.md, docs/px4.md: on real PX4 the
+    # load missions' error fell by half to two thirds with it)
     velocity_from_position_s: NonNegativeReal = 0.3
     inner_loop_law: Literal["cascade", "backstepping"] = "cascade"
     # What the vehicles are sent: body rates + thrust (the inner loop on the ground), or

@@ -125,9 +125,9 @@ def test_px4s_own_sih_vehicle_flies_the_shipped_mission_from_the_ground(tmp_path
     assert r.returncode == 0, r.stderr
     m = json.loads((tmp_path / "run" / "metrics.json").read_text())
     assert m["completed"] and m["takeoff_s"] > 0
-    # SIH's 1 N s/m drag against a PD loop: tens of centimetres (issue: the controller
-    # in the world); bounded, not yet small
-    assert m["mean_load_error_m"] < 1.0
+    # measured 2026-12-24: 5.9-6.1 cm with the drag observer and the velocity taken from
+    # the position below 1/0.3 s (0.37-0.50 m before: docs/px4.md); the mark is 5 cm
+    assert m["mean_load_error_m"] < 0.10
 
 
 def test_offboard_loss_on_real_px4_is_px4s_failsafe_then_the_abort(tmp_path) -> None:
@@ -162,7 +162,8 @@ def test_offboard_loss_on_real_px4_is_px4s_failsafe_then_the_abort(tmp_path) -> 
     assert all("accepted" in x for e in results for x in e["results"]), results
 
 
-@pytest.mark.parametrize("name", ["paper-ground-to-ground", "three-quad-pickup"])
+@pytest.mark.parametrize("name", ["paper-ground-to-ground", "three-quad-pickup",
+                                  "px4-sitl-paper-circle"])
 def test_px4_instances_pick_up_carry_and_set_down_the_load(tmp_path, name) -> None:
     """Real firmware with the load: two or three PX4 instances boot disarmed beside the
     load on slack cables, take off under offboard control, take its weight, carry it
@@ -176,11 +177,11 @@ def test_px4_instances_pick_up_carry_and_set_down_the_load(tmp_path, name) -> No
     assert m["completed"] and m["phase"] == "DISARM"
     assert [p["phase"] for p in m["phases"]] == ["takeoff", "pickup", "lift", "carry",
                                                  "setdown", "release", "land", "landed"]
-    # measured 2026-12-24: set down 8.3 cm (two vehicles) and 2.4 cm (three) from the
-    # target at 0.16-0.19 m/s, carried with 14 and 8 cm mean errors (the emulated
-    # bridge: 0.1 mm): bounded here, the 5 cm mark not yet for two
-    assert m["set_down_error_m"] < 0.2 and m["touchdown_speed_mps"] < 0.3
-    assert m["mean_load_error_m"] < 0.3
+    # measured 2026-12-24 with the velocity taken from the position (docs/px4.md): set
+    # down 3.4, 2.6 and 4.7-5.1 cm from the target at 0.15-0.18 m/s, carried with 5.7,
+    # 3.5 and 5.8-6.0 cm mean errors (14, 8 and 9 cm before; the emulated bridge 0.1-1.2 cm)
+    assert m["set_down_error_m"] < 0.08 and m["touchdown_speed_mps"] < 0.3
+    assert m["mean_load_error_m"] < 0.10
     for est in m["px4_estimate"].values():
         # noise, not the EKF's origin (one put it 0.44 m up; preflight anchors it)
         assert max(est["position_noise_ned_m"]) < 0.05  # the cable's jerks reach its IMU
