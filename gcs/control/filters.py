@@ -62,17 +62,31 @@ class PositionConsistentVelocity:
     def reset(self) -> None:
         self._x: np.ndarray | None = None
         self._v: np.ndarray | None = None
-        self._t = 0.0
+        self._out: np.ndarray | None = None
+        self._t: np.ndarray | None = None
 
-    def update(self, t: float, x: np.ndarray, v: np.ndarray) -> np.ndarray:
-        h = t - self._t
+    def update(self, t: float | np.ndarray, x: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """x, v (n, 3) sampled at ``t``: one time, or each row's own (n,) (a sample's
+        stamp: over a jittery link the rows arrive at other times, and a position taken
+        at the wrong time is a velocity that is not there). A row whose time has not
+        moved keeps its last output."""
+        x = np.asarray(x, dtype=float)
         v = np.array(v, dtype=float)
-        if self._x is None or not 0.0 < h <= 0.1:  # a gap (or the first sample): restart
-            self._x = np.array(x, dtype=float)
-            self._v, self._t = v, t
+        t = np.broadcast_to(np.asarray(t, dtype=float), (x.shape[0],)).copy()
+        if self._x is None:
+            self._x, self._v, self._out, self._t = x.copy(), v.copy(), v.copy(), t
             return v
+        h = t - self._t
+        new = h > 0.0
+        restart = new & (h > 0.1)  # a gap: the position's jump is not a velocity
+        step = new & ~restart
+        hs = np.where(step, h, 0.0)[:, None]
         # the velocity by the trapezoid (by its end value the output lagged half a step:
         # 2.5 cm/s on the paper's circle), the correction implicit: stable for any step
-        self._x = (self._x + h * (0.5 * (v + self._v) + x / self.tau)) / (1.0 + h / self.tau)
-        self._v, self._t = v, t
-        return v + (x - self._x) / self.tau
+        x_hat = (self._x + hs * (0.5 * (v + self._v) + x / self.tau)) / (1.0 + hs / self.tau)
+        out = v + (x - x_hat) / self.tau
+        self._x = np.where(step[:, None], x_hat, np.where(restart[:, None], x, self._x))
+        self._out = np.where(step[:, None], out, np.where(restart[:, None], v, self._out))
+        self._v = np.where(new[:, None], v, self._v)
+        self._t = np.where(new, t, self._t)
+        return self._out.copy()

@@ -170,8 +170,11 @@ class ControlCycle:
         return ControllerState.measured(m.t, R, m.omega, m.x_Q, m.v_Q, m.x_l, m.v_l)
 
     def step(self, m: Measurements) -> CycleResult:
-        if self._velocity is not None:
-            m = replace(m, v_Q=self._velocity.update(m.t, m.x_Q, m.v_Q))
+        if self._velocity is not None:  # each vehicle's position at its own stamp
+            tm = m.timing
+            stamps = m.t if tm is None else m.t - np.where(
+                np.isfinite(tm.position_age), tm.position_age, 0.0)
+            m = replace(m, v_Q=self._velocity.update(stamps, m.x_Q, m.v_Q))
         R = rotations(m.quat)
         if self.compensator is not None:
             prepare = getattr(self.controller, "prepare", None)  # a ground-to-ground plan's

@@ -34,6 +34,9 @@ from .events import EventLog
 HEARTBEAT_GRACE = 2.0
 
 
+OFFBOARD_CONFIRM_S = 1.5  # s: PX4's heartbeat comes at 1 Hz
+
+
 @dataclass(frozen=True)
 class FlyMonitorSettings:
     """telemetry_timeout_s, heartbeat_timeout_s, gap_s, slack_time_s: s.
@@ -56,6 +59,7 @@ class FlyMonitor:
         self.gaps = 0
         self._gap_since: dict[str, float] = {}
         self._slack_since: dict[int, float] = {}
+        self._offboard_seen: tuple[float, set[int]] = (math.nan, set())
 
     # -- telemetry gaps ---------------------------------------------------------
     def observe(self, t_run: float, m: Measurements) -> None:
@@ -107,10 +111,23 @@ class FlyMonitor:
         return "; ".join(lost) if lost else None
 
     def check_offboard(self, link: GroundLink, since: float) -> str | None:
-        """A vehicle whose heartbeat, newer than ``since``, shows it out of OFFBOARD."""
+        """A vehicle out of OFFBOARD since it was switched there at ``since``: its
+        heartbeat showed OFFBOARD and then another mode, or still shows another mode
+        ``OFFBOARD_CONFIRM_S`` after the switch. Real PX4 may send one heartbeat of its
+        old mode after acknowledging the switch (its status follows the acknowledgement
+        by a commander cycle): seen 10 ms after the ACK, AUTO.LOITER, on one of eight
+        real-PX4 runs."""
+        t0, seen = self._offboard_seen
+        if t0 != since:
+            seen = set()
+            self._offboard_seen = (since, seen)
         for v in link.vehicles:
             hb = v.heartbeat
-            if hb is not None and hb.t > since and hb.mode != "OFFBOARD":
+            if hb is None or hb.t <= since:
+                continue
+            if hb.mode == "OFFBOARD":
+                seen.add(v.index)
+            elif v.index in seen or hb.t > since + OFFBOARD_CONFIRM_S:
                 return f"{v.name}: left OFFBOARD (now {hb.mode}, armed {hb.armed})"
         return None
 
