@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -169,12 +169,17 @@ class ControlCycle:
         R = rotations(m.quat) if R is None else R
         return ControllerState.measured(m.t, R, m.omega, m.x_Q, m.v_Q, m.x_l, m.v_l)
 
+    def _consistent(self, state: ControllerState, t: float) -> ControllerState:
+        """``state`` with the vehicles' velocity made consistent with their positions,
+        those aligned to one instant ``t`` (``velocity_from_position_s``; each sample
+        moved by its age: a 10 ms jitter read at the wrong time is 0.1 m/s of velocity)."""
+        if self._velocity is None:
+            return state
+        v_Q = self._velocity.update(t, state.x_Q, state.v_Q)
+        return ControllerState.measured(state.t, state.R, state.omega, state.x_Q, v_Q,
+                                        state.x_l, state.v_l)
+
     def step(self, m: Measurements) -> CycleResult:
-        if self._velocity is not None:  # each vehicle's position at its own stamp
-            tm = m.timing
-            stamps = m.t if tm is None else m.t - np.where(
-                np.isfinite(tm.position_age), tm.position_age, 0.0)
-            m = replace(m, v_Q=self._velocity.update(stamps, m.x_Q, m.v_Q))
         R = rotations(m.quat)
         if self.compensator is not None:
             prepare = getattr(self.controller, "prepare", None)  # a ground-to-ground plan's
@@ -189,9 +194,10 @@ class ControlCycle:
             self.compensator.set_load_mass(getattr(self.controller, "load_mass", None))
             self.compensator.set_load_drag(getattr(self.controller, "load_drag", None))
             state, delay = align_to_reference(m, R)
+            state = self._consistent(state, m.t - (0.0 if delay is None else delay.lead_s))
             state = self.compensator.predict(state, delay)
         else:
-            state = self.controller_state(m, R)
+            state = self._consistent(self.controller_state(m, R), m.t)
         out: ControlOutput = self.controller.compute(state)
         thrust_n = np.asarray(out.thrust_n, dtype=float)
         normalized = np.array([tm.normalized(T) for tm, T in zip(self.thrust_models,
