@@ -125,7 +125,7 @@ def test_px4s_own_sih_vehicle_flies_the_shipped_mission_from_the_ground(tmp_path
     assert r.returncode == 0, r.stderr
     m = json.loads((tmp_path / "run" / "metrics.json").read_text())
     assert m["completed"] and m["takeoff_s"] > 0
-    # measured 2026-12-24: 5.9-6.1 cm with the drag observer and the velocity taken from
+    # measured 2026-12-24: 6.1-6.3 cm with the drag observer and the velocity taken from
     # the position below 1/0.3 s (0.37-0.50 m before: docs/px4.md); the mark is 5 cm
     assert m["mean_load_error_m"] < 0.10
 
@@ -178,8 +178,8 @@ def test_px4_instances_pick_up_carry_and_set_down_the_load(tmp_path, name) -> No
     assert [p["phase"] for p in m["phases"]] == ["takeoff", "pickup", "lift", "carry",
                                                  "setdown", "release", "land", "landed"]
     # measured 2026-12-24 with the velocity taken from the position (docs/px4.md): set
-    # down 3.4, 2.6 and 4.7-5.1 cm from the target at 0.15-0.18 m/s, carried with 5.7,
-    # 3.5 and 5.8-6.0 cm mean errors (14, 8 and 9 cm before; the emulated bridge 0.1-1.2 cm)
+    # down 4.7, 2.0 and 6.2-6.3 cm from the target at 0.16 m/s, carried with 6.2, 3.7 and
+    # 7.4-7.5 cm mean errors (14, 8 and 9 cm before; the emulated bridge 0.1-1.2 cm)
     assert m["set_down_error_m"] < 0.08 and m["touchdown_speed_mps"] < 0.3
     assert m["mean_load_error_m"] < 0.10
     for est in m["px4_estimate"].values():
