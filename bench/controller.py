@@ -26,10 +26,11 @@ from gcs.trajectory import Circle
 M_L, M_Q, L, G = 0.5, 1.5, 1.0, 9.80665
 
 
-def _config(kind: str, n: int = 2, **kw: object) -> ControllerConfig:
+def _config(kind: str, n: int = 2, observer_hz: float = 0.0, **kw: object) -> ControllerConfig:
     ff = kind.startswith("free-flying")
-    gains = FreeFlyingGains(k_x=4, k_v=4, k_Q=20, k_yaw=2) if ff else \
-        CooperativeGains(k_x=4, k_v=4, k_q=25, k_w=10, k_Q=20, k_yaw=2, inner_weight=10)
+    gains = FreeFlyingGains(k_x=4, k_v=4, k_Q=20, k_yaw=2, disturbance_observer_hz=observer_hz) \
+        if ff else CooperativeGains(k_x=4, k_v=4, k_q=25, k_w=10, k_Q=20, k_yaw=2,
+                                    inner_weight=10, disturbance_observer_hz=observer_hz)
     beta = (0.0,) if n == 1 else (np.pi / 4,) * n
     return ControllerConfig(kind=kind, vehicles=tuple(VehicleModel(M_Q, L, 32.0) for _ in
                                                       range(n)),
@@ -68,7 +69,9 @@ def main(calls: int = 5000) -> None:
         ("cooperative, filtered r*'", _config("cooperative", r_star_derivative="filtered")),
         ("cooperative-ideal-thrust", _config("cooperative-ideal-thrust")),
         ("cooperative + prediction 10 ms", _config("cooperative", prediction_horizon_s=0.01)),
+        ("cooperative + drag observer 1 Hz", _config("cooperative", observer_hz=1.0)),
         ("free-flying baseline", _config("free-flying")),
+        ("free-flying + drag observer 1 Hz", _config("free-flying", observer_hz=1.0)),
     ]
     print(f"controller compute time, n = 2, {calls} calls (us); p99 includes preemption "
           "when the machine is busy")
