@@ -115,8 +115,7 @@ class DragObserver:
             self._t0 = t
             return self.theta
         self._P /= math.exp(-h / self.memory)
-        for j in range(self.m.shape[0]):
-            self._fit(j)
+        self._fit()
         c = self._fit_theta[:, 3]
         d0 = self._lp_r + c[:, None] * self._lp_v
         d0[:, self.axes:] = 0.0
@@ -130,18 +129,19 @@ class DragObserver:
             self.theta[:, 3] = c
         return self.theta
 
-    def _fit(self, j: int) -> None:
-        """One RLS update per axis of body j, then the bounds."""
-        theta, P = self._fit_theta[j], self._P[j]
+    def _fit(self) -> None:
+        """One RLS update per axis, every body at once, then the drag's bounds."""
+        theta, P = self._fit_theta, self._P
+        phi = np.zeros((theta.shape[0], 4))
         for axis in range(self.axes):
-            phi = np.zeros(4)
-            phi[axis] = 1.0
-            phi[3] = -self._lp_v[j, axis]
-            Pphi = P @ phi
-            gain = Pphi / (1.0 + phi @ Pphi)
-            theta += gain * (self._lp_r[j, axis] - phi @ theta)
-            P -= np.outer(gain, Pphi)
-        theta[3] = min(max(theta[3], 0.0), self.drag_limit[j])
+            phi[:] = 0.0
+            phi[:, axis] = 1.0
+            phi[:, 3] = -self._lp_v[:, axis]
+            Pphi = np.einsum("kij,kj->ki", P, phi)
+            gain = Pphi / (1.0 + np.einsum("ki,ki->k", phi, Pphi))[:, None]
+            theta += gain * (self._lp_r[:, axis] - np.einsum("ki,ki->k", phi, theta))[:, None]
+            P -= gain[:, :, None] * Pphi[:, None, :]
+        theta[:, 3] = np.clip(theta[:, 3], 0.0, self.drag_limit)
 
 
 class CableSystemDragObserver(DragObserver):
