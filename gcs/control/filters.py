@@ -78,7 +78,8 @@ class PositionConsistentVelocity:
             return v
         h = t - self._t
         new = h > 0.0
-        restart = new & (h > 0.1)  # a gap: the position's jump is not a velocity
+        # a gap (the position's jump is not a velocity), or a row that was not finite
+        restart = new & ((h > 0.1) | ~np.isfinite(self._x).all(axis=1))
         step = new & ~restart
         hs = np.where(step, h, 0.0)[:, None]
         # the velocity by the trapezoid (by its end value the output lagged half a step:

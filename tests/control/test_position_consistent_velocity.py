@@ -48,5 +48,8 @@ def test_fast_velocity_detail_passes_and_a_gap_restarts() -> None:
     assert f.update(1.0, x, kick) == pytest.approx(kick, abs=0.01)
     out = f.update(2.0, x + 5.0, np.zeros((1, 3)))  # 1 s gap: the jump is not a velocity
     assert not out.any()
+    f.update(2.01, np.full((1, 3), np.nan), np.zeros((1, 3)))  # a sample that was not there
+    back = f.update(2.02, x, kick)  # ...does not poison the filter
+    assert np.all(np.isfinite(back)) and back == pytest.approx(kick)
     with pytest.raises(ValueError, match="velocity_from_position_s"):
         PositionConsistentVelocity(0.0)
