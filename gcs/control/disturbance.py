@@ -19,7 +19,11 @@ does not know: drag, wind, an unmodelled cable.
   made the error worse than none (the cables then pull the load against a force on
   the vehicles).
 
-Both are horizontal. A free vehicle's: before lift-off the ground's push is a
+Both fit horizontally. The cooperative law applies the fitted drag c to all three axes
+(a linear drag taken as isotropic, as the plant's is: applied horizontally only, the
+steady-wind flight ended 1.9 cm off instead of 0.65 cm); the free-flying law applies it
+horizontally, its vertical velocity being the take-off's and the landing's. A free
+vehicle's d0: before lift-off the ground's push is a
 vertical "external force" the observer would learn and then cancel, holding it
 down. The load's: a vertical force and an error of the load's mass are one thing in
 a hover, and the vertical split between the load and its vehicles needs the tensions,
@@ -83,7 +87,9 @@ class DragObserver:
         k = self.m.shape[0]
         self.theta[:] = 0.0
         self._fit_theta[:] = 0.0
-        self._P = np.broadcast_to(np.diag([100.0, 100.0, 100.0, 10.0]), (k, 4, 4)).copy()
+        P0 = np.diag([100.0, 100.0, 100.0 if self.axes == 3 else 0.0, 10.0])
+        self._P = np.broadcast_to(P0, (k, 4, 4)).copy()
+        self._P_trace = float(np.trace(P0))  # the covariance's ceiling (see _fit)
         self._last: tuple[float, np.ndarray, np.ndarray] | None = None
         self._lp_r: np.ndarray | None = None
         self._lp_v = np.zeros((k, 3))
@@ -141,6 +147,15 @@ class DragObserver:
             gain = Pphi / (1.0 + np.einsum("ki,ki->k", phi, Pphi))[:, None]
             theta += gain * (self._lp_r[:, axis] - np.einsum("ki,ki->k", phi, theta))[:, None]
             P -= gain[:, :, None] * Pphi[:, None, :]
+        # kept symmetric, and bounded: with forgetting, rounding's asymmetry grew e-fold
+        # every memory and after about 100 s the fit jumped to its bounds, then NaN; a
+        # direction the data does not excite (a hover teaches no drag) would grow without
+        # end (a covariance ceiling: the whole matrix scaled, so it stays positive)
+        P[:] = 0.5 * (P + P.transpose(0, 2, 1))
+        trace = np.einsum("kii->k", P)
+        over = trace > self._P_trace
+        if np.any(over):
+            P[over] *= (self._P_trace / trace[over])[:, None, None]
         theta[:, 3] = np.clip(theta[:, 3], 0.0, self.drag_limit)
 
 
@@ -167,10 +182,14 @@ class CableSystemDragObserver(DragObserver):
         commands (n,) N acting since the last update and the cables q (n, 3).
         ``load_mass``: the controller's belief now (it may estimate it: a load heavier
         than believed would look like a force along its acceleration)."""
-        self.m[0] = load_mass
-        self.weight[0, 2] = load_mass * self.g
+        if load_mass != self.m[0]:  # the bounds follow the mass too
+            scale = load_mass / self.m[0]
+            self.force_limit[0] *= scale
+            self.drag_limit[0] *= scale
+            self.m[0] = load_mass
+            self.weight[0, 2] = load_mass * self.g
         thrust = np.minimum(np.maximum(thrust, 0.0), self.max_thrust)  # what rotors give
-        pull = tension[:, None] * q
+        pull = np.maximum(tension, 0.0)[:, None] * q  # a cable cannot push
         push = np.empty((q.shape[0] + 1, 3))
         push[0] = -pull.sum(axis=0)
         push[1:] = pull - thrust[:, None] * R[:, :, 2]

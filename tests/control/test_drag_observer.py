@@ -37,6 +37,31 @@ def test_a_constant_force_and_a_drag_are_fitted_on_a_circle() -> None:
     assert theta[0, 2] == 0.0  # horizontal: the vertical is not learnt
 
 
+def test_ten_minutes_of_noisy_flight_and_hover_keep_the_fit_right_and_finite() -> None:
+    """With forgetting, the fit's covariance must stay symmetric and bounded: it grew
+    e-fold every memory (3 s), and after about 100 s the fit jumped to its bounds, then
+    to NaN; a hover, which teaches no drag, grew it without end. Five minutes of
+    circling with 1 cm/s of velocity noise, then five of hovering."""
+    rng = np.random.default_rng(1)
+    m, d0, c = 0.5, np.array([0.5, -0.2, 0.0]), 0.1
+    obs = DragObserver(np.array([m]), G, bandwidth_hz=1.0, horizontal=True)
+    circling, hovering = [], []
+    for k in range(60_000):
+        t = k * H
+        v, a = _circle(t) if t < 300.0 else (np.zeros(3), np.zeros(3))
+        push = m * a - (d0 - c * v) - m * G * np.array([0.0, 0.0, 1.0])
+        theta = obs.update(t, (v + 0.01 * rng.standard_normal(3))[None], push[None])
+        assert np.all(np.isfinite(theta))
+        (circling if 290.0 <= t < 300.0 else hovering if t >= 590.0 else []).append(
+            theta[0].copy())
+    # over the last 10 s of each (the noise differentiated is 0.1 N after the filter)
+    late = np.mean(circling, axis=0)
+    assert late[:2] == pytest.approx(d0[:2], abs=0.01)
+    assert late[3] == pytest.approx(c, abs=0.01)
+    # hovering, d0 - c v = d0: the force is right whatever the drag fit forgot
+    assert np.mean(hovering, axis=0)[:2] == pytest.approx(d0[:2], abs=0.01)
+
+
 def test_the_vertical_is_fitted_when_asked_and_gravity_is_not_a_disturbance() -> None:
     m = 1.5
     obs = DragObserver(np.array([m]), G, bandwidth_hz=1.0)
