@@ -89,12 +89,11 @@ class CooperativeLaw:
                                else gains.min_tension_command_n], dtype=float)
         self._integral = LoadIntegral(gains.k_i, gains.integral_limit_mps2,
                                       gains.integral_zone_m)
-        self._mass = LoadMassEstimator(self.m_l, self.mQ,
-                                       np.array([v.max_thrust_n for v in config.vehicles]),
+        max_thrust = np.array([v.max_thrust_n for v in config.vehicles])
+        self._mass = LoadMassEstimator(self.m_l, self.mQ, max_thrust,
                                        gains.load_mass_time_constant_s, config.gravity)
-        self._observer = (CableSystemDragObserver(
-            self.m_l, self.mQ, np.array([v.max_thrust_n for v in config.vehicles]),
-            config.gravity, gains.disturbance_observer_hz)
+        self._observer = (CableSystemDragObserver(self.m_l, self.mQ, max_thrust,
+                                                  config.gravity, gains.disturbance_observer_hz)
                           if gains.disturbance_observer_hz > 0.0 else None)
         # the observed forces d^ = d0 - c v, rows [d0_N, d0_E, d0_D, c]: the load's, then
         # each vehicle's

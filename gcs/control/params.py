@@ -142,9 +142,9 @@ class CooperativeGains:
     cannot push (None: (8) as it is). Opt-in: with a dead rotor on one vehicle
     (tests/reliability/test_vehicle_faults.py) the floor made the *other* vehicle tilt
     past 60 deg first, so the abort named the healthy one.
-    disturbance_observer_hz: bandwidth (Hz) of the observer of the horizontal external
-    force on the load and its vehicles together (``gcs.control.disturbance``, added to
-    the load loop's F); 0 turns it off.
+    disturbance_observer_hz: bandwidth (Hz) of the drag observer of the load and each
+    vehicle (``gcs.control.disturbance``: the load's force added to the load loop's F,
+    each vehicle's to its thrust); 0 turns it off.
     """
 
     k_x: float

@@ -179,10 +179,11 @@ def preflight(spec: MissionSpec) -> PreflightReport:
         lo, hi = np.array(fence.min), np.array(fence.max)
         reach = max(v.cable_length for v in spec.vehicles)  # vehicles are within l_i
         for t in _sample_times(spec, span):
-            x_l = traj.jet(float(t))[0]
+            jet = traj.jet(float(t))
+            x_l = jet[0]
             if np.all(x_l - reach >= lo) and np.all(x_l + reach <= hi):
                 continue  # the whole cable sphere is inside: no need for the flat map
-            st = forward(traj.jet(float(t)), model)
+            st = forward(jet, model)
             bodies = [("load", x_l)] + [(f"vehicle {i}", st.x_Q[i, 0]) for i in range(spec.n)]
             first = _fence_violation(spec, t0 + float(t), bodies)
             if first:

@@ -166,18 +166,11 @@ class ControlCycle:
         self.monitor = monitor
 
     def controller_state(self, m: Measurements, R: np.ndarray | None = None) -> ControllerState:
+        """The state as measured, no alignment (no link), the vehicles' velocity made
+        consistent with their positions (``velocity_from_position_s``)."""
         R = rotations(m.quat) if R is None else R
-        return ControllerState.measured(m.t, R, m.omega, m.x_Q, m.v_Q, m.x_l, m.v_l)
-
-    def _consistent(self, state: ControllerState, t: float) -> ControllerState:
-        """``state`` with the vehicles' velocity made consistent with their positions,
-        those aligned to one instant ``t`` (``velocity_from_position_s``; each sample
-        moved by its age: a 10 ms jitter read at the wrong time is 0.1 m/s of velocity)."""
-        if self._velocity is None:
-            return state
-        v_Q = self._velocity.update(t, state.x_Q, state.v_Q)
-        return ControllerState.measured(state.t, state.R, state.omega, state.x_Q, v_Q,
-                                        state.x_l, state.v_l)
+        v_Q = m.v_Q if self._velocity is None else self._velocity.update(m.t, m.x_Q, m.v_Q)
+        return ControllerState.measured(m.t, R, m.omega, m.x_Q, v_Q, m.x_l, m.v_l)
 
     def step(self, m: Measurements) -> CycleResult:
         R = rotations(m.quat)
@@ -193,11 +186,10 @@ class ControlCycle:
             self.compensator.set_known_forces(known)
             self.compensator.set_load_mass(getattr(self.controller, "load_mass", None))
             self.compensator.set_load_drag(getattr(self.controller, "load_drag", None))
-            state, delay = align_to_reference(m, R)
-            state = self._consistent(state, m.t - (0.0 if delay is None else delay.lead_s))
+            state, delay = align_to_reference(m, R, self._velocity)
             state = self.compensator.predict(state, delay)
         else:
-            state = self._consistent(self.controller_state(m, R), m.t)
+            state = self.controller_state(m, R)
         out: ControlOutput = self.controller.compute(state)
         thrust_n = np.asarray(out.thrust_n, dtype=float)
         normalized = np.array([tm.normalized(T) for tm, T in zip(self.thrust_models,

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from gcs.control import ControllerState
+from gcs.control.filters import PositionConsistentVelocity
 from gcs.control.predict import predict
 from gcs.control.predict_kernel import rotate_all
 from gcs.link.snapshot import SLOW_UPLINK_S, Measurements
@@ -238,7 +239,8 @@ class LatencyCompensator:
                 hist.popleft()
 
 
-def align_to_reference(m: Measurements, R: np.ndarray
+def align_to_reference(m: Measurements, R: np.ndarray,
+                       velocity: PositionConsistentVelocity | None = None
                        ) -> tuple[ControllerState, LinkDelay | None]:
     """The measured state at one instant, so that the cables' directions come from
     positions of one moment; each sample is moved by its own velocity and body rates
@@ -251,17 +253,24 @@ def align_to_reference(m: Measurements, R: np.ndarray
     every sample is brought to now (the load is fresh from the tracker; the vehicles'
     streams are a few ms old) and no delay is returned: the fixed horizon follows.
     Without a link's timing (``sim``), the state as measured.
+
+    ``velocity`` (``velocity_from_position_s``): the vehicles' velocity made consistent
+    with their positions as aligned here, at the instant they are aligned to (a 10 ms
+    jitter read at the wrong time is 0.1 m/s of velocity).
     """
     tm = m.timing
     if tm is None:
-        return ControllerState.measured(m.t, R, m.omega, m.x_Q, m.v_Q, m.x_l, m.v_l), None
+        v_Q = m.v_Q if velocity is None else velocity.update(m.t, m.x_Q, m.v_Q)
+        return ControllerState.measured(m.t, R, m.omega, m.x_Q, v_Q, m.x_l, m.v_l), None
     slow = bool(np.max(tm.uplink) >= MIN_PREDICTED_UPLINK_S)
     ref = tm.ref_age if slow else 0.0
+    lead = min(ref, HISTORY_S / 2)
     dt_pos = np.clip(np.where(np.isfinite(tm.position_age), tm.position_age - ref, 0.0),
                      -ALIGN_MAX_S, ALIGN_MAX_S)
     dt_att = np.clip(np.where(np.isfinite(tm.attitude_age), tm.attitude_age - ref, 0.0),
                      -ALIGN_MAX_S, ALIGN_MAX_S)
     x_Q = m.x_Q + m.v_Q * dt_pos[:, None]
+    v_Q = m.v_Q if velocity is None else velocity.update(m.t - lead, x_Q, m.v_Q)
     R = rotate_all(R, m.omega * dt_att[:, None], 1.0)
     x_l, v_l = m.x_l, m.v_l
     if x_l is not None:
@@ -269,7 +278,7 @@ def align_to_reference(m: Measurements, R: np.ndarray
             x_l, v_l = tm.x_l_ref, tm.v_l_ref
         elif not slow and math.isfinite(tm.load_age):
             x_l = x_l + v_l * min(max(tm.load_age, 0.0), ALIGN_MAX_S)
-    state = ControllerState.measured(m.t, R, m.omega, x_Q, m.v_Q, x_l, v_l)
+    state = ControllerState.measured(m.t, R, m.omega, x_Q, v_Q, x_l, v_l)
     if not slow:
         return state, None
-    return state, LinkDelay(min(ref, HISTORY_S / 2), np.clip(tm.uplink, 0.0, HISTORY_S / 2))
+    return state, LinkDelay(lead, np.clip(tm.uplink, 0.0, HISTORY_S / 2))
